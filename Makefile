@@ -1,0 +1,29 @@
+# Two entry points, each setting up what is missing on first use:
+#   make run   - run the built-in default: the Harvester program on karel-harvester, 1000 seeds
+#   make test  - the test suite (what CI runs)
+PYTHON ?= python3
+VENV   ?= .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed-stamp
+
+.PHONY: run test bench fmt clean
+
+$(STAMP): pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[dev]'
+	touch $(STAMP)
+
+run: $(STAMP)
+	$(BIN)/pbrlang run programs/karel/harvester.pbr --env karel-harvester --seeds 1000
+
+test: $(STAMP)
+	$(BIN)/python -m pytest
+
+bench: $(STAMP)
+	$(BIN)/python benchmarks/interpreter_speed.py
+
+fmt: $(STAMP)
+	$(BIN)/pbrlang fmt programs tests/data/paper
+
+clean:
+	rm -rf $(VENV) build dist *.egg-info

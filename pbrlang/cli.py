@@ -1,0 +1,426 @@
+"""The ``pbrlang`` command: run, check, fmt, envs.
+
+Bad input (a syntax error, an unknown env id, a bad env arg) prints a positioned
+one-screen error on stderr and exits with status 2; never a traceback.  Set
+``PBRLANG_DEBUG=1`` to see tracebacks of internal errors.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from pathlib import Path
+from typing import Any, Callable, Iterator
+
+from rich.console import Console
+from rich.table import Table
+
+from pbrlang import __version__
+from pbrlang.lang.errors import Diagnostic, PbrError
+
+EXIT_OK, EXIT_FAIL, EXIT_USAGE = 0, 1, 2
+
+out = Console(highlight=False, soft_wrap=True)
+err = Console(stderr=True, highlight=False, soft_wrap=True)
+
+
+class UsageError(Exception):
+    """A problem with the command line or its inputs (exit status 2)."""
+
+
+# ----- shared helpers ------------------------------------------------------------
+
+
+def parse_env_args(pairs: list[str]) -> dict[str, Any]:
+    """``["size=100", "blocked_move=crash"]`` -> ``{"size": 100, "blocked_move": "crash"}``."""
+    args: dict[str, Any] = {}
+    for pair in pairs:
+        key, sep, raw = pair.partition("=")
+        if not sep or not key:
+            raise UsageError(f"--env-arg expects key=value, got {pair!r}")
+        args[key.strip()] = _literal(raw.strip())
+    return args
+
+
+def _literal(raw: str) -> Any:
+    low = raw.lower()
+    if low in ("true", "false"):
+        return low == "true"
+    for conv in (int, float):
+        try:
+            return conv(raw)
+        except ValueError:
+            pass
+    return raw
+
+
+def make_domain(env_id: str, env_args: dict[str, Any]):
+    from pbrlang.domains import base
+
+    try:
+        return base.make(env_id, **env_args)
+    except base.UnknownDomain:
+        ids = ", ".join(s.id for s in base.registered())
+        raise UsageError(f"unknown env {env_id!r}; registered: {ids}") from None
+    except (base.BadEnvArg, TypeError) as e:
+        raise UsageError(f"bad --env-arg for {env_id}: {e}") from None
+
+
+def load_checked(path: str, domain=None, library: str | None = None):
+    """Load a program with its imports and check it (against ``domain`` if given)."""
+    from pbrlang.lang.check import check
+    from pbrlang.lang.loader import load
+
+    loaded = load(path, library)
+    check(
+        loaded.program,
+        domain.signature if domain is not None else None,
+        imported=loaded.imported,
+        file=loaded.file,
+        source=loaded.source,
+    )
+    return loaded
+
+
+class LazyProgress:
+    """A rich progress bar that appears only once work has taken over ``delay`` seconds."""
+
+    def __init__(self, total: int, description: str, delay: float = 1.5, enabled: bool = True):
+        self.total, self.description, self.delay, self.enabled = total, description, delay, enabled
+        self.done = 0
+        self.start = time.perf_counter()
+        self._progress = None
+        self._task = None
+
+    def advance(self, n: int = 1) -> None:
+        self.done += n
+        if self._progress is None:
+            if not self.enabled or time.perf_counter() - self.start < self.delay:
+                return
+            from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+
+            self._progress = Progress(
+                "[progress.description]{task.description}",
+                BarColumn(),
+                MofNCompleteColumn(),
+                TimeElapsedColumn(),
+                console=err,
+                transient=True,
+            )
+            self._progress.start()
+            self._task = self._progress.add_task(self.description, total=self.total, completed=self.done)
+        else:
+            self._progress.update(self._task, completed=self.done)
+
+    def close(self) -> None:
+        if self._progress is not None:
+            self._progress.stop()
+
+
+def _pbr_files(paths: list[str]) -> Iterator[Path]:
+    for p in paths:
+        path = Path(p)
+        if path.is_dir():
+            yield from sorted(x for x in path.rglob("*.pbr") if x.is_file())
+        elif path.exists():
+            yield path
+        else:
+            raise UsageError(f"{p}: no such file or directory")
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Replace ``path`` with ``text`` so a crash leaves either the old or the new file."""
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        tmp.write_text(text, encoding="utf-8")
+        try:
+            os.chmod(tmp, path.stat().st_mode & 0o7777)
+        except FileNotFoundError:
+            pass
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+# ----- commands -------------------------------------------------------------------
+
+
+def cmd_run(a: argparse.Namespace) -> int:
+    from pbrlang.runtime.evaluate import SerialEvaluator
+    from pbrlang.runtime.outcome import Budget
+
+    domain = make_domain(a.env, parse_env_args(a.env_arg))
+    loaded = load_checked(a.program, domain, a.lib)
+    program = loaded.linked()
+    budget = Budget(horizon=a.horizon, fuel=a.fuel)
+    seeds = [a.seed] if a.seed is not None else list(range(a.first_seed, a.first_seed + a.seeds))
+    if not seeds:
+        raise UsageError("--seeds must be at least 1")
+
+    traced = None
+    if a.trace or a.render:
+        traced = _traced_episode(program, domain, seeds[0], budget, a)
+
+    bar = LazyProgress(len(seeds), f"evaluating on {len(seeds)} seeds", enabled=not a.json)
+    try:
+        ev = SerialEvaluator().evaluate(program, domain, seeds, budget, progress=bar.advance)
+    finally:
+        bar.close()
+    elapsed = time.perf_counter() - bar.start
+    summary = ev.summary()
+    record = {
+        "program": a.program,
+        "env": a.env,
+        "env_args": parse_env_args(a.env_arg),
+        "seeds": [seeds[0], seeds[-1]],
+        **summary,
+        "wall_time_s": round(elapsed, 4),
+        "per_episode": [
+            {"seed": e.seed, "reward": e.reward, "steps": e.steps, "status": e.status.value, "success": e.success}
+            for e in ev.episodes
+        ],
+    }
+    if a.json:
+        print(json.dumps(record))
+        return EXIT_OK
+    if traced is not None and a.trace:
+        _print_trace(traced, domain)
+    _print_summary(a, ev, elapsed, domain)
+    return EXIT_OK
+
+
+def _traced_episode(program, domain, seed, budget, a):
+    from pbrlang.runtime.interpreter import Interpreter
+
+    frames = []
+    interp = Interpreter(program, domain, budget)
+    world = domain.reset(seed)
+    if a.render:
+        frames.append(domain.render_rgb(world))
+        outcome = interp.run(world, trace=True, observer=lambda w, step: frames.append(domain.render_rgb(w)))
+        _write_gif(Path(a.render), frames)
+        if not a.json:
+            err.print(f"wrote {len(frames)} frames to {a.render}")
+    else:
+        outcome = interp.run(world, trace=True)
+    return outcome
+
+
+def _write_gif(path: Path, frames) -> None:
+    from PIL import Image
+
+    if not frames:
+        raise UsageError("nothing to render")
+    images = [Image.fromarray(f) for f in frames]
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:], duration=150, loop=0)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def _literals(domain, bits: int) -> str:
+    names = [f"{n}({', '.join(args)})" for n, args in domain.signature.ground_predicates()]
+    return " ".join(("" if bits >> i & 1 else "!") + n for i, n in enumerate(names))
+
+
+def _print_trace(outcome, domain) -> None:
+    table = Table(title=f"trace (first seed): {outcome.describe()}", show_lines=False)
+    table.add_column("#", justify="right")
+    table.add_column("line", justify="right")
+    table.add_column("action")
+    table.add_column("reward", justify="right")
+    table.add_column("alpha after (abstract state)")
+    for st in outcome.trace or []:
+        line = f"{st.span.line}" if st.span else ""
+        table.add_row(str(st.index), line, st.action, f"{st.reward:+.4g}" if st.reward else "0", _literals(domain, st.alpha_after))
+    out.print(table)
+
+
+def _print_summary(a, ev, elapsed: float, domain) -> None:
+    n = len(ev.episodes)
+    table = Table(title=f"{a.program} on {a.env} ({n} episode{'s' * (n != 1)})", show_header=False)
+    table.add_column(style="bold")
+    table.add_column()
+    table.add_row("mean reward", f"{ev.mean_reward:.4f} (std {ev.std_reward:.4f})")
+    table.add_row("min / max reward", f"{ev.min_reward:.4f} / {ev.max_reward:.4f}")
+    table.add_row("success rate", f"{ev.success_rate:.1%}")
+    table.add_row("steps", f"mean {ev.mean_steps:.1f}, total {ev.total_steps}")
+    stops = ", ".join(f"{k}: {v}" for k, v in sorted(ev.statuses.items()))
+    table.add_row("endings", stops)
+    if ev.budget_stops:
+        first = next(e for e in ev.episodes if e.status.is_budget)
+        table.add_row(
+            "budget stops",
+            f"[yellow]{ev.budget_stops}[/yellow] (first: seed {first.seed}, {first.status.value} at {first.where or '?'})",
+        )
+    holes = [e for e in ev.episodes if e.status.value == "hole"]
+    if holes:
+        table.add_row("holes reached", f"{len(holes)} (first at {holes[0].where})")
+    table.add_row("time", f"{elapsed:.2f} s ({ev.total_steps / max(elapsed, 1e-9):,.0f} actions/s)")
+    out.print(table)
+
+
+def cmd_check(a: argparse.Namespace) -> int:
+    domain = make_domain(a.env, parse_env_args(a.env_arg)) if a.env else None
+    failed = 0
+    for path in _pbr_files(a.paths):
+        try:
+            load_checked(str(path), domain, a.lib)
+        except PbrError as e:
+            failed += 1
+            err.print(e.render(), markup=False)
+            continue
+        out.print(f"{path}: ok" + (f" against {a.env}" if a.env else ""), markup=False)
+    return EXIT_USAGE if failed else EXIT_OK
+
+
+def cmd_fmt(a: argparse.Namespace) -> int:
+    from pbrlang.lang.parser import parse
+    from pbrlang.lang.printer import print_program
+
+    annotate = None
+    if a.annotate:
+        if not a.env:
+            raise UsageError("fmt --annotate infers pre/postconditions by running the program: give --env ID")
+        domain = make_domain(a.env, parse_env_args(a.env_arg))
+        from pbrlang.runtime.annotate import infer_annotations
+
+        annotate = lambda prog: infer_annotations(prog, domain, range(a.seeds))  # noqa: E731
+
+    def formatted(source: str, name: str) -> str:
+        prog = parse(source, name)
+        if annotate is not None:
+            prog = annotate(prog)
+        return print_program(prog)
+
+    if a.paths == ["-"]:
+        sys.stdout.write(formatted(sys.stdin.read(), "<stdin>"))
+        return EXIT_OK
+    from pbrlang.lang.parser import read_source
+
+    changed = errors = 0
+    for path in _pbr_files(a.paths):
+        try:
+            source = read_source(path)
+            new = formatted(source, str(path))
+        except PbrError as e:
+            errors += 1
+            err.print(e.render(), markup=False)
+            continue
+        if new == source:
+            continue
+        changed += 1
+        if a.check:
+            out.print(f"would reformat {path}", markup=False)
+        else:
+            write_atomic(path, new)
+            out.print(f"reformatted {path}", markup=False)
+    if errors:
+        return EXIT_USAGE
+    if a.check and changed:
+        return EXIT_FAIL
+    return EXIT_OK
+
+
+def cmd_envs(a: argparse.Namespace) -> int:
+    from pbrlang.domains import base
+
+    if a.show:
+        domain = make_domain(a.show, parse_env_args(a.env_arg))
+        out.print(f"// {a.show}: horizon {domain.horizon} skill calls", markup=False)
+        for line in domain.describe().splitlines():
+            out.print(f"// {line}".rstrip(), markup=False)
+        out.print(domain.signature.to_source(), end="", markup=False)
+        return EXIT_OK
+    table = Table(title="registered domains")
+    table.add_column("id")
+    table.add_column("summary")
+    for s in base.registered():
+        table.add_row(s.id, s.summary)
+    out.print(table)
+    return EXIT_OK
+
+
+# ----- argument parsing ------------------------------------------------------------
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="pbrlang", description="Programming by reward: run, check and format .pbr programs.")
+    p.add_argument("--version", action="version", version=f"pbrlang {__version__}")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    def env_args(sp, required: bool):
+        sp.add_argument("--env", required=required, metavar="ID", help="domain id, e.g. karel-harvester (see `pbrlang envs`)")
+        sp.add_argument("--env-arg", action="append", default=[], metavar="K=V", help="domain setting, e.g. size=100 (repeatable)")
+        sp.add_argument("--lib", metavar="DIR", help="library directory for imports (default: the program's directory)")
+
+    r = sub.add_parser("run", help="run a program on a domain over seeds")
+    r.add_argument("program", metavar="PROG")
+    env_args(r, True)
+    g = r.add_mutually_exclusive_group()
+    g.add_argument("--seeds", type=int, default=10, metavar="N", help="evaluate on seeds 0..N-1 (default 10)")
+    g.add_argument("--seed", type=int, metavar="S", help="run the single seed S")
+    r.add_argument("--first-seed", type=int, default=0, metavar="S", help="start the --seeds range at S")
+    r.add_argument("--horizon", type=int, metavar="H", help="budget on skill calls per episode (default: the domain's)")
+    r.add_argument("--fuel", type=int, metavar="F", help="budget on loop iterations per episode (default 10 x horizon)")
+    r.add_argument("--trace", action="store_true", help="print each step of the first episode")
+    r.add_argument("--render", metavar="OUT.gif", help="write an animation of the first episode")
+    r.add_argument("--json", action="store_true", help="print one JSON object instead of tables")
+    r.set_defaults(func=cmd_run)
+
+    c = sub.add_parser("check", help="check programs against a domain's signature")
+    c.add_argument("paths", nargs="+", metavar="PATH")
+    env_args(c, False)
+    c.set_defaults(func=cmd_check)
+
+    f = sub.add_parser("fmt", help="format programs in place (canonical layout)")
+    f.add_argument("paths", nargs="+", metavar="PATH", help="files or directories; - reads stdin and writes stdout")
+    f.add_argument("--check", action="store_true", help="change nothing; exit 1 if a file would be reformatted")
+    f.add_argument("--annotate", action="store_true", help="add pre/postconditions inferred by running on --env")
+    f.add_argument("--seeds", type=int, default=10, metavar="N", help="seeds run by --annotate (default 10)")
+    env_args(f, False)
+    f.set_defaults(func=cmd_fmt)
+
+    e = sub.add_parser("envs", help="list domains, or print one's signature")
+    e.add_argument("--show", metavar="ID", help="print the signature of domain ID in .pbr syntax")
+    e.add_argument("--env-arg", action="append", default=[], metavar="K=V")
+    e.set_defaults(func=cmd_envs)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    try:
+        a = parser.parse_args(argv)
+    except SystemExit as e:  # argparse already printed its usage message
+        return EXIT_USAGE if e.code else EXIT_OK
+    try:
+        return a.func(a)
+    except PbrError as e:
+        err.print(e.render(), markup=False)
+        return EXIT_USAGE
+    except UsageError as e:
+        err.print(f"pbrlang {a.command}: error: {e}", markup=False)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        err.print("interrupted")
+        return 130
+    except BrokenPipeError:
+        return EXIT_OK
+    except Exception as e:  # an internal error: one line, traceback on request
+        if os.environ.get("PBRLANG_DEBUG"):
+            raise
+        err.print(f"pbrlang {a.command}: internal error: {type(e).__name__}: {e}", markup=False)
+        err.print("set PBRLANG_DEBUG=1 to see the traceback, and please report it", markup=False)
+        return EXIT_FAIL
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,147 @@
+"""The domain interface: what a simulator family gives the interpreter and synthesizer.
+
+A *domain* is one task (paper §3: an MDP plus a DSL signature).  It publishes a
+:class:`Signature` (object types, predicates, skills), makes a fresh
+:class:`World` for a seed, and exposes its predicates and skills as plain
+functions ``f(world, *objects)``.  Predicates return ``bool``; skills perform
+one or more simulator steps and return the reward of the call.  A world sets
+``done`` when the episode ends (goal reached, crash, lava, ...).
+
+Domains are registered by id with a lazy ``"module:attr"`` entry point so that
+no simulator is imported before a domain is made (``pbrlang fmt`` stays fast).
+"""
+
+from __future__ import annotations
+
+import importlib
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+from typing import Any, Callable, Protocol
+
+from pbrlang.lang.signature import PredicateSig, Signature, SkillSig
+
+__all__ = ["Domain", "World", "Signature", "PredicateSig", "SkillSig", "register", "make"]
+
+
+class World(Protocol):
+    """One episode's mutable simulator state, as the interpreter sees it."""
+
+    done: bool
+    """True once the episode has ended; the interpreter stops the program."""
+
+
+Predicate = Callable[..., bool]
+Skill = Callable[..., float]
+
+
+class Domain(ABC):
+    """A task: signature, initial-state distribution, predicates and skills."""
+
+    id: str = ""
+    """Registered id, e.g. ``karel-harvester``."""
+
+    signature: Signature
+    """The DSL this task offers (paper eq. 7 for Karel, eq. 9 for MiniGrid)."""
+
+    horizon: int = 1000
+    """Default budget on skill calls per episode."""
+
+    success_threshold: float = 1.0
+    """An episode whose total reward reaches this counts as solved."""
+
+    @abstractmethod
+    def reset(self, seed: int) -> World:
+        """A fresh initial state for ``seed``; deterministic, independent of history."""
+
+    @abstractmethod
+    def predicate(self, name: str) -> Predicate:
+        """The function ``f(world, *objects) -> bool`` for predicate ``name``."""
+
+    @abstractmethod
+    def skill(self, name: str) -> Skill:
+        """The function ``f(world, *objects) -> reward`` for skill ``name``."""
+
+    def abstraction(self) -> Callable[[World], int]:
+        """alpha(sigma) as a bit vector over ``signature.ground_predicates()``."""
+        probes = [
+            (self.predicate(name), args) for name, args in self.signature.ground_predicates()
+        ]
+
+        def alpha(world: World) -> int:
+            bits = 0
+            for i, (f, args) in enumerate(probes):
+                if f(world, *args):
+                    bits |= 1 << i
+            return bits
+
+        return alpha
+
+    def is_success(self, world: World, total_reward: float) -> bool:
+        """Whether an episode counts as solved (default: reward reaches the threshold)."""
+        return total_reward >= self.success_threshold - 1e-9
+
+    def render_text(self, world: World) -> str:
+        """A human-readable picture of the state."""
+        raise NotImplementedError(f"{self.id} has no text rendering")
+
+    def render_rgb(self, world: World) -> Any:
+        """An ``H x W x 3`` uint8 array picturing the state."""
+        raise NotImplementedError(f"{self.id} has no RGB rendering")
+
+    def describe(self) -> str:
+        """A paragraph on the task, for ``pbrlang envs --show``."""
+        return (self.__doc__ or "").strip()
+
+
+@dataclass(frozen=True)
+class DomainSpec:
+    """A registry entry: id, lazy entry point, default env args, one-line summary."""
+
+    id: str
+    entry_point: str
+    kwargs: dict[str, Any] = field(default_factory=dict)
+    summary: str = ""
+
+
+class UnknownDomain(KeyError):
+    """Raised for an id that is not registered."""
+
+
+class BadEnvArg(ValueError):
+    """Raised for an env arg the domain does not take or cannot parse."""
+
+
+_REGISTRY: dict[str, DomainSpec] = {}
+
+
+def register(id: str, entry_point: str, summary: str = "", **kwargs: Any) -> None:
+    """Register domain ``id``: ``entry_point`` is ``"module:callable"`` returning a Domain."""
+    _REGISTRY[id] = DomainSpec(id, entry_point, dict(kwargs), summary)
+
+
+def registered() -> list[DomainSpec]:
+    _load_builtin()
+    return sorted(_REGISTRY.values(), key=lambda s: s.id)
+
+
+def spec(id: str) -> DomainSpec:
+    _load_builtin()
+    try:
+        return _REGISTRY[id]
+    except KeyError:
+        raise UnknownDomain(id) from None
+
+
+def make(id: str, **env_args: Any) -> Domain:
+    """Build the domain registered as ``id``; ``env_args`` override its defaults."""
+    s = spec(id)
+    module_name, _, attr = s.entry_point.partition(":")
+    factory = getattr(importlib.import_module(module_name), attr)
+    domain = factory(**{**s.kwargs, **env_args})
+    domain.id = id
+    return domain
+
+
+def _load_builtin() -> None:
+    # Registration modules are light: they import no simulator.
+    from pbrlang.domains import registry  # noqa: F401

@@ -1,0 +1,48 @@
+"""Built-in domain registrations.
+
+Light on purpose: it imports no simulator.  Each id maps to a lazy
+``"module:callable"`` entry point that :func:`pbrlang.domains.base.make` imports
+only when the domain is made.
+"""
+
+from __future__ import annotations
+
+from pbrlang.domains.base import register
+
+_KAREL = "pbrlang.domains.karel.tasks"
+
+register(
+    "karel-stairclimber",
+    f"{_KAREL}:StairClimber",
+    summary="Karel: climb the diagonal stairs to the marker (LEAPS, 12x12)",
+)
+register(
+    "karel-fourcorners",
+    f"{_KAREL}:FourCorners",
+    summary="Karel: put one marker in each corner of an empty box (LEAPS, 12x12)",
+)
+register(
+    "karel-topoff",
+    f"{_KAREL}:TopOff",
+    summary="Karel: add a marker on each bottom-row marker, end bottom-right (LEAPS, 12x12)",
+)
+register(
+    "karel-maze",
+    f"{_KAREL}:Maze",
+    summary="Karel: find the marker in a random DFS maze (LEAPS, 8x8)",
+)
+register(
+    "karel-cleanhouse",
+    f"{_KAREL}:CleanHouse",
+    summary="Karel: pick up the 10 markers by the walls of a fixed house (LEAPS, 14x22)",
+)
+register(
+    "karel-harvester",
+    f"{_KAREL}:Harvester",
+    summary="Karel: pick up a marker from every cell (LEAPS, 8x8)",
+)
+register(
+    "karel-doorkey",
+    f"{_KAREL}:DoorKey",
+    summary="Karel: pick the key, pass the door, put it on the target (HPRL, 8x8)",
+)

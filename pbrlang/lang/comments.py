@@ -1,0 +1,100 @@
+"""Attach source comments to the statements around them, so ``pbrlang fmt`` keeps them.
+
+A comment on the line(s) before a statement is a leading comment of it; one on the
+same line after it is inline; one after the last statement of a block (before its
+``}``) is trailing.  Comments inside a compound statement go to its children.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+from lark import Token
+
+from pbrlang.lang import ast as A
+
+
+def _start(node) -> tuple[int, int]:
+    return (node.span.line, node.span.column)
+
+
+def _end(node) -> tuple[int, int]:
+    return (node.span.end_line, node.span.end_column)
+
+
+def _pos(tok: Token) -> tuple[int, int]:
+    return (tok.line, tok.column)
+
+
+def attach_comments(items: list, comments: list[Token]) -> tuple[list, tuple[str, ...]]:
+    """Return ``items`` with comments attached, and the comments left after the last one."""
+    if not comments:
+        return items, ()
+    comments = sorted(comments, key=_pos)
+    out, rest = _attach_seq(list(items), comments)
+    return out, tuple(str(c) for c in rest)
+
+
+def _attach_seq(nodes: list, comments: list[Token]) -> tuple[list, list[Token]]:
+    out: list = []
+    pending: list[Token] = []  # comments before the next node, or not attachable (decls)
+    i = 0
+    for node in nodes:
+        if node.span is None:
+            out.append(node)
+            continue
+        start, end = _start(node), _end(node)
+        before = list(pending)
+        pending = []
+        while i < len(comments) and _pos(comments[i]) < start:
+            before.append(comments[i])
+            i += 1
+        inside = []
+        while i < len(comments) and _pos(comments[i]) < end:
+            inside.append(comments[i])
+            i += 1
+        same_line = []
+        while i < len(comments) and comments[i].line == node.span.end_line:
+            same_line.append(comments[i])
+            i += 1
+        node, leftover = _attach_inside(node, inside)
+        if isinstance(node, (A.Stmt, A.ProcDef)):
+            changes = {
+                "comments": tuple(map(str, before)),
+                "inline": tuple(map(str, same_line)),
+                "trailing": tuple(map(str, leftover)),
+            }
+            node = dataclasses.replace(node, **changes)
+        else:
+            node = dataclasses.replace(node, comments=tuple(map(str, before)))
+            pending = leftover + same_line
+        out.append(node)
+    rest = pending + comments[i:]
+    if rest and out and isinstance(out[-1], A.Stmt):
+        last = out[-1]
+        out[-1] = dataclasses.replace(last, trailing=last.trailing + tuple(map(str, rest)))
+        rest = []
+    return out, rest
+
+
+def _attach_inside(node, inside: list[Token]):
+    """Attach comments lying within ``node``'s span; return the node and what is left."""
+    if not inside:
+        return node, []
+    if isinstance(node, A.While):
+        body, rest = _attach_seq(list(node.body), inside)
+        return dataclasses.replace(node, body=tuple(body)), rest
+    if isinstance(node, A.ProcDef):
+        body, rest = _attach_seq(list(node.body), inside)
+        return dataclasses.replace(node, body=tuple(body)), rest
+    if isinstance(node, A.If):
+        split = _start(node.orelse[0]) if node.orelse and node.orelse[0].span else None
+        if split is None:
+            then_c, else_c = inside, []
+        else:
+            then_c = [c for c in inside if _pos(c) < split]
+            else_c = [c for c in inside if _pos(c) >= split]
+        then, rest1 = _attach_seq(list(node.then), then_c)
+        orelse, rest2 = _attach_seq(list(node.orelse), else_c)
+        return dataclasses.replace(node, then=tuple(then), orelse=tuple(orelse)), rest1 + rest2
+    return node, inside

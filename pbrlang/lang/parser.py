@@ -1,0 +1,359 @@
+"""Text -> AST.  The only module that sees a Lark tree.
+
+The grammar is ``grammars/pbr.lark`` (shipped in the wheel as
+``pbrlang/grammars/pbr.lark``).  Parsing is LALR(1) and the tree-to-AST pass is
+iterative, so a program nested thousands of levels deep gets a positioned
+"nesting too deep" error instead of a crash.
+"""
+
+from __future__ import annotations
+
+import functools
+from importlib import resources
+from pathlib import Path
+
+from lark import Lark, Token, Tree
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+
+from pbrlang.lang import ast as A
+from pbrlang.lang.comments import attach_comments
+from pbrlang.lang.errors import Diagnostic, PbrError
+
+MAX_NESTING = 100
+"""Deepest nesting of loops, conditionals and condition operators a program may have."""
+
+_NESTING_RULES = {"while_stmt", "if_stmt", "not_", "and_", "or_", "proc_def"}
+
+
+def grammar_text() -> str:
+    """The grammar source: from the installed package, else from the checkout."""
+    try:
+        return resources.files("pbrlang.grammars").joinpath("pbr.lark").read_text("utf-8")
+    except (ModuleNotFoundError, FileNotFoundError):
+        return (Path(__file__).resolve().parents[2] / "grammars" / "pbr.lark").read_text("utf-8")
+
+
+class _CommentSink(list):
+    def __call__(self, token: Token) -> None:
+        self.append(token)
+
+
+_comments = _CommentSink()
+
+
+@functools.cache
+def _lark() -> Lark:
+    return Lark(
+        grammar_text(),
+        parser="lalr",
+        propagate_positions=True,
+        maybe_placeholders=True,
+        lexer_callbacks={"COMMENT": _comments},
+    )
+
+
+# Words for the grammar's terminals, used in "expected ..." hints.
+_TERMINAL_WORDS = {
+    "NAME": "a name",
+    "HOLE": "a hole (??S, ??C, ??c)",
+    "STRING": 'a "string"',
+    "LPAR": "'('",
+    "RPAR": "')'",
+    "LBRACE": "'{'",
+    "RBRACE": "'}'",
+    "SEMICOLON": "';'",
+    "COMMA": "','",
+    "COLON": "':'",
+    "AMPERSAND": "'&'",
+    "BANG": "'!'",
+    "$END": "end of file",
+}
+
+
+def _word(terminal: str) -> str:
+    if terminal in _TERMINAL_WORDS:
+        return _TERMINAL_WORDS[terminal]
+    try:
+        pattern = _lark().get_terminal(terminal).pattern
+        if pattern.type == "str":
+            return f"'{pattern.value}'"
+    except KeyError:
+        pass
+    return terminal.lower()
+
+
+_STATEMENT_STARTERS = {"WHILE", "IF", "RETURN", "SKIP", "HOLE", "LBRACE"}
+
+
+def _expected_words(expected: set[str]) -> str:
+    exp = set(expected)
+    words: list[str] = []
+    if _STATEMENT_STARTERS <= exp:
+        words.append("a statement")
+        exp -= _STATEMENT_STARTERS | {"NAME", "SEMICOLON", "__ANON_0", "__ANON_1"}
+    elif {"NOT", "NAME", "LPAR"} <= exp:
+        words.append("a condition such as frontIsClear() or not present(marker)")
+        exp -= {"NOT", "NAME", "LPAR"}
+    for t in sorted(exp, key=_word):
+        w = _word(t)
+        if t.startswith("__ANON"):
+            w = {"@pre": "an annotation", "@post": "an annotation"}.get(w.strip("'"), w)
+        if w not in words:
+            words.append(w)
+    if "end of file" in words and len(words) > 1:
+        words.remove("end of file")
+        words.append("end of file")
+    return ", ".join(words[:8]) + (" ..." if len(words) > 8 else "")
+
+
+def _syntax_error(err: UnexpectedInput, source: str, file: str) -> PbrError:
+    line, col = getattr(err, "line", None), getattr(err, "column", None)
+    if isinstance(err, UnexpectedCharacters):
+        ch = source[err.pos_in_stream] if 0 <= err.pos_in_stream < len(source) else "?"
+        message = f"unexpected character {ch!r}"
+        hint = None
+        if ch == "?":
+            hint = "holes are written ??S, ??C or ??c, optionally numbered: ??C2"
+        elif err.allowed:
+            hint = "expected " + _expected_words(set(err.allowed))
+    elif isinstance(err, UnexpectedEOF) or (
+        isinstance(err, UnexpectedToken) and err.token.type == "$END"
+    ):
+        message = "unexpected end of file"
+        lines = source.splitlines() or [""]
+        line, col = len(lines), len(lines[-1]) + 1
+        hint = "expected " + _expected_words(set(err.expected))
+    else:
+        assert isinstance(err, UnexpectedToken)
+        message = f"unexpected {_word(err.token.type) if err.token.type != 'NAME' else repr(str(err.token))}"
+        if err.token.type == "NAME":
+            message = f"unexpected name {str(err.token)!r}"
+        hint = "expected " + _expected_words(set(err.expected))
+    if line is not None and line < 1:
+        line, col = 1, 1
+    return PbrError(Diagnostic(message, file, line, col, source, hint))
+
+
+def _span(meta) -> A.Span | None:
+    if getattr(meta, "empty", True):
+        return None
+    return A.Span(meta.line, meta.column, meta.end_line, meta.end_column)
+
+
+def _names(children) -> tuple[str, ...]:
+    return tuple(str(c) for c in children if c is not None)
+
+
+class _Builder:
+    """One method per grammar rule: (meta, children) -> AST value.  Called bottom-up."""
+
+    def start(self, m, ch):
+        return list(ch)
+
+    def import_decl(self, m, ch):
+        return A.Import(str(ch[0])[1:-1], span=_span(m))
+
+    def type_decl(self, m, ch):
+        return A.TypeDecl(str(ch[0]), _names(ch[1:]), span=_span(m))
+
+    def pred_decl(self, m, ch):
+        return A.PredDecl(str(ch[0]), _names(ch[1:]), span=_span(m))
+
+    def skill_decl(self, m, ch):
+        return A.SkillDecl(str(ch[0]), _names(ch[1:]), span=_span(m))
+
+    def param(self, m, ch):
+        return A.Param(str(ch[0]), None if ch[1] is None else str(ch[1]), span=_span(m))
+
+    def proc_def(self, m, ch):
+        params = tuple(c for c in ch[1:-1] if c is not None)
+        return A.ProcDef(str(ch[0]), params, ch[-1], span=_span(m))
+
+    def empty(self, m, ch):
+        return ()
+
+    def annotated(self, m, ch):
+        pre, stmt, post = ch
+        if pre is None and post is None:
+            return stmt
+        fields = {}
+        if pre is not None:
+            fields["pre"] = pre
+        if post is not None:
+            fields["post"] = post
+        return _replace(stmt, span=_span(m), **fields)
+
+    def pre(self, m, ch):
+        return ch[0]
+
+    post = pre
+
+    def block(self, m, ch):
+        out: list[A.Stmt] = []
+        for c in ch:
+            out.extend(c) if isinstance(c, tuple) else out.append(c)
+        return tuple(out)
+
+    def while_stmt(self, m, ch):
+        return A.While(ch[0], _seq(ch[1]), span=_span(m))
+
+    def if_stmt(self, m, ch):
+        orelse = () if ch[2] is None else _seq(ch[2])
+        return A.If(ch[0], _seq(ch[1]), orelse, span=_span(m))
+
+    def return_stmt(self, m, ch):
+        return A.Return(span=_span(m))
+
+    def hole(self, m, ch):
+        text = str(ch[0]).replace("_", "")
+        kind, digits = text[2], text[3:]
+        return A.Hole(kind, int(digits) if digits else None, span=_span(m))
+
+    def skip(self, m, ch):
+        return A.Skip(span=_span(m))
+
+    def call(self, m, ch):
+        return A.Call(str(ch[0]), _names(ch[1:]), span=_span(m))
+
+    def atom(self, m, ch):
+        c = ch[0]
+        return A.Pred(c.name, c.args, span=c.span)
+
+    def not_(self, m, ch):
+        return A.Not(ch[0], span=_span(m))
+
+    def and_(self, m, ch):
+        return ch[0] if len(ch) == 1 else A.And(tuple(ch), span=_span(m))
+
+    def or_(self, m, ch):
+        return ch[0] if len(ch) == 1 else A.Or(tuple(ch), span=_span(m))
+
+    def conj_true(self, m, ch):
+        return A.Conj((), span=_span(m))
+
+    def conj(self, m, ch):
+        return A.Conj(tuple(ch), span=_span(m))
+
+    def pos_literal(self, m, ch):
+        c = ch[0]
+        return A.Literal(A.Pred(c.name, c.args, span=c.span), True, span=_span(m))
+
+    def neg_literal(self, m, ch):
+        c = ch[0]
+        return A.Literal(A.Pred(c.name, c.args, span=c.span), False, span=_span(m))
+
+
+def _seq(body) -> tuple[A.Stmt, ...]:
+    return body if isinstance(body, tuple) else (body,)
+
+
+def _replace(node, **changes):
+    import dataclasses
+
+    return dataclasses.replace(node, **changes)
+
+
+_BUILDER = _Builder()
+
+
+def _build(tree: Tree, source: str, file: str):
+    results: dict[int, object] = {}
+    depth: dict[int, int] = {}
+    for sub in tree.iter_subtrees():
+        d = 0
+        kids = []
+        for c in sub.children:
+            if isinstance(c, Tree):
+                d = max(d, depth[id(c)])
+                kids.append(results[id(c)])
+            else:
+                kids.append(c)
+        if sub.data in _NESTING_RULES and (sub.data not in ("and_", "or_") or len(sub.children) > 1):
+            d += 1
+            if d > MAX_NESTING:
+                raise PbrError(
+                    Diagnostic(
+                        f"nesting too deep: more than {MAX_NESTING} levels",
+                        file,
+                        sub.meta.line,
+                        sub.meta.column,
+                        source,
+                        "split the program into procedures (def name() { ... })",
+                    )
+                )
+        depth[id(sub)] = d
+        results[id(sub)] = getattr(_BUILDER, sub.data)(sub.meta, kids)
+    return results[id(tree)]
+
+
+def parse(source: str, file: str = "<input>") -> A.Program:
+    """Parse ``.pbr`` text into a :class:`~pbrlang.lang.ast.Program`.
+
+    Raises :class:`~pbrlang.lang.errors.PbrError` (positioned) on any error.
+    """
+    if "\x00" in source:
+        line = source[: source.index("\x00")].count("\n") + 1
+        raise PbrError(Diagnostic("file contains a NUL byte: is it a binary file?", file, line, 1))
+    if not source.strip():
+        raise PbrError(Diagnostic("empty program: expected at least one statement", file, 1, 1))
+    _comments.clear()
+    try:
+        tree = _lark().parse(source)
+    except UnexpectedInput as err:
+        raise _syntax_error(err, source, file) from None
+    comments = list(_comments)
+    items = _build(tree, source, file)
+    flat: list = []
+    for it in items:
+        flat.extend(it) if isinstance(it, tuple) else flat.append(it)
+    if not flat:
+        raise PbrError(Diagnostic("empty program: expected at least one statement", file, 1, 1))
+    flat, trailing = attach_comments(flat, comments)
+    return A.Program(
+        body=tuple(i for i in flat if isinstance(i, A.Stmt)),
+        procedures=tuple(i for i in flat if isinstance(i, A.ProcDef)),
+        imports=tuple(i for i in flat if isinstance(i, A.Import)),
+        types=tuple(i for i in flat if isinstance(i, A.TypeDecl)),
+        predicates=tuple(i for i in flat if isinstance(i, A.PredDecl)),
+        skills=tuple(i for i in flat if isinstance(i, A.SkillDecl)),
+        trailing=trailing,
+        span=A.Span(1, 1, max(1, source.count("\n") + 1), 1),
+    )
+
+
+def read_source(path: str | Path) -> str:
+    """Read a ``.pbr`` file as UTF-8 text, with a positioned error for binary input."""
+    p = Path(path)
+    try:
+        data = p.read_bytes()
+    except FileNotFoundError:
+        raise PbrError(Diagnostic("no such file", str(path))) from None
+    except IsADirectoryError:
+        raise PbrError(Diagnostic("is a directory, not a .pbr file", str(path))) from None
+    except OSError as e:
+        raise PbrError(Diagnostic(f"cannot read file: {e.strerror}", str(path))) from None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        line = data[: e.start].count(b"\n") + 1
+        col = e.start - (data.rfind(b"\n", 0, e.start) + 1) + 1
+        raise PbrError(
+            Diagnostic(
+                f"not UTF-8 text (byte 0x{data[e.start]:02x}): is it a binary file?",
+                str(path),
+                line,
+                col,
+            )
+        ) from None
+
+
+def parse_file(path: str | Path) -> A.Program:
+    return parse(read_source(path), str(path))
+
+
+def parse_cond(text: str, file: str = "<condition>") -> A.Cond:
+    """Parse a single condition, e.g. ``not present(marker)`` (used by task files)."""
+    prog = parse(f"while ({text}) skip", file)
+    stmt = prog.body[0]
+    assert isinstance(stmt, A.While)
+    return stmt.cond
