@@ -10,6 +10,7 @@ both sides agree on; implication is a mask test.  Plain ints in the hot path.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 from pbrlang.lang import ast as A
 from pbrlang.lang.signature import Signature
@@ -27,7 +28,7 @@ class Conjunction:
         """alpha(sigma) as a conjunction: every predicate, positive or negated."""
         return Conjunction((1 << n) - 1, bits)
 
-    TOP: "Conjunction"  # the empty conjunction, true in every state
+    TOP: ClassVar["Conjunction"]  # the empty conjunction, true in every state
 
     def join(self, other: "Conjunction") -> "Conjunction":
         """phi |_| psi: the strongest conjunction implied by both."""

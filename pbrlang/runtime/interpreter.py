@@ -26,7 +26,8 @@ class _Stop(Exception):
 
 
 class _Return(Exception):
-    pass
+    def __init__(self, node: A.Return):
+        self.node = node
 
 
 class Interpreter:
@@ -83,8 +84,8 @@ class Interpreter:
         try:
             self.seq(self.program.body, {}, 0)
             status, node = Status.FINISHED, None
-        except _Return:
-            status, node = Status.RETURNED, None
+        except _Return as ret:
+            status, node = Status.RETURNED, ret.node
         except _Stop as stop:
             status, node = stop.status, stop.node
         finally:
@@ -132,7 +133,7 @@ class Interpreter:
             # CONDITIONAL-T / CONDITIONAL-F
             self.seq(s.then if self.cond(s.cond, env) else s.orelse, env, depth)
         elif isinstance(s, A.Return):
-            raise _Return()
+            raise _Return(s)
         elif isinstance(s, A.Hole):
             raise _Stop(Status.HOLE, s)
         elif isinstance(s, A.Skip):

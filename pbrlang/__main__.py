@@ -1,0 +1,5 @@
+import sys
+
+from pbrlang.cli import main
+
+sys.exit(main())

@@ -1,0 +1,126 @@
+"""The interpreter (Fig. 8 semantics), its budgets, holes, return, procedures and traces,
+and the compiled fast path's agreement with it."""
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from pbrlang.domains.base import make
+from pbrlang.lang import ast as A
+from pbrlang.lang.parser import parse
+from pbrlang.runtime.compiler import CompiledProgram
+from pbrlang.runtime.interpreter import Interpreter, run_reference
+from pbrlang.runtime.outcome import Budget, Status
+from tests.strategies import programs
+
+
+@pytest.fixture(scope="module")
+def harvester():
+    return make("karel-harvester")
+
+
+def both(src_or_prog, domain, seed=0, budget=Budget()):
+    prog = parse(src_or_prog) if isinstance(src_or_prog, str) else src_or_prog
+    ref = run_reference(prog, domain, seed, budget)
+    fast = CompiledProgram(prog, domain, budget).run_seed(seed)
+    return ref, fast
+
+
+def same(ref, fast):
+    assert (ref.status, ref.steps, ref.iterations) == (fast.status, fast.steps, fast.iterations)
+    assert ref.reward == pytest.approx(fast.reward, abs=1e-12)
+    assert ref.world.snapshot() == fast.world.snapshot()
+    assert ref.node is fast.node or (ref.node == fast.node and ref.node.span == fast.node.span)
+
+
+def test_action_sequence_collects_rewards(harvester):
+    ref, fast = both("pickUp(marker); move(); pickUp(marker);", harvester)
+    same(ref, fast)
+    assert ref.status is Status.FINISHED and ref.steps == 3
+    assert ref.reward == pytest.approx(2 / 36)
+
+
+def test_horizon_ends_a_loop_that_spins(harvester):
+    ref, fast = both("while (present(marker)) { turnLeft(); turnLeft(); }", harvester, budget=Budget(horizon=50))
+    same(ref, fast)
+    assert ref.status is Status.HORIZON and ref.steps == 50
+    assert ref.node == A.Call("turnLeft") and ref.node.span.line == 1
+    assert "horizon" in ref.describe() and "1:" in ref.describe()
+
+
+def test_fuel_ends_a_loop_without_actions(harvester):
+    ref, fast = both("while (frontIsClear()) { if (not frontIsClear()) { move(); } }", harvester, budget=Budget(fuel=1234))
+    same(ref, fast)
+    assert ref.status is Status.FUEL and ref.iterations == 1234 and ref.steps == 0
+    assert isinstance(ref.node, A.While)
+
+
+def test_depth_limit_ends_infinite_recursion(harvester):
+    ref, fast = both("def f() { f(); } f();", harvester, budget=Budget(max_depth=40))
+    same(ref, fast)
+    assert ref.status is Status.DEPTH and ref.steps == 0
+
+
+def test_recursion_that_acts_ends_by_a_budget(harvester):
+    ref, fast = both("def f() { turnLeft(); f(); } f();", harvester)
+    same(ref, fast)
+    assert ref.status.is_budget
+
+
+def test_hole_stops_with_the_state_reached(harvester):
+    ref, fast = both("pickUp(marker); move(); ??C2 move();", harvester)
+    same(ref, fast)
+    assert ref.status is Status.HOLE and ref.node == A.Hole("C", 2) and ref.steps == 2
+    assert ref.world.pos == harvester.reset(0).pos + 1  # moved one cell east
+    assert not ref.complete
+
+
+def test_return_ends_the_program_but_only_the_procedure_inside_one(harvester):
+    ref, fast = both("pickUp(marker); return; move();", harvester)
+    same(ref, fast)
+    assert ref.status is Status.RETURNED and ref.steps == 1
+    ref, fast = both("def f() { turnLeft(); return; turnLeft(); } f(); move();", harvester)
+    same(ref, fast)
+    assert ref.status is Status.FINISHED and ref.steps == 2
+
+
+def test_procedure_object_parameters(harvester):
+    ref, fast = both("def take(o) { if (present(o)) { pickUp(o); } } take(marker); move(); take(marker);", harvester)
+    same(ref, fast)
+    assert ref.reward == pytest.approx(2 / 36)
+
+
+def test_episode_end_stops_the_program():
+    sc = make("karel-stairclimber")
+    prog = parse((__import__("pathlib").Path(__file__).parents[1] / "data/paper/fig25_stairclimber.pbr").read_text())
+    ref, fast = both(prog, sc, seed=3)
+    same(ref, fast)
+    assert ref.status is Status.TERMINATED and ref.reward == 1.0
+
+
+def test_trace_records_actions_rewards_and_abstract_states(harvester):
+    prog = parse("pickUp(marker); turnLeft();")
+    out = Interpreter(prog, harvester).run(harvester.reset(0), trace=True)
+    assert [s.action for s in out.trace] == ["pickUp(marker)", "turnLeft()"]
+    assert out.trace[0].reward == pytest.approx(1 / 36)
+    alpha = harvester.abstraction()
+    present_bit = 1 << 3  # ground predicates: front, left, right, present(marker)
+    assert out.trace[0].alpha_before & present_bit and not out.trace[0].alpha_after & present_bit
+    assert out.trace[1].alpha_after == alpha(out.world)
+    assert [s.span.column for s in out.trace] == [1, 17]
+
+
+def test_deeply_nested_programs_compile(harvester):
+    depth = 90
+    src = "while (frontIsClear()) { if (present(marker)) {" * (depth // 2) + "pickUp(marker); move();" + "} }" * (depth // 2)
+    ref, fast = both(src, harvester)
+    same(ref, fast)
+    assert ref.steps > 0
+
+
+@settings(max_examples=250, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(programs(annotations=False), st.sampled_from(["karel-harvester", "karel-fourcorners", "karel-maze", "karel-topoff"]), st.integers(0, 50))
+def test_compiled_agrees_with_reference(prog, env_id, seed):
+    domain = make(env_id)
+    ref, fast = both(prog, domain, seed, Budget(horizon=200, fuel=300, max_depth=8))
+    same(ref, fast)
