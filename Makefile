@@ -23,7 +23,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/interpreter_speed.py
 
 fmt: $(STAMP)
-	$(BIN)/pbrlang fmt programs tests/data/paper
+	$(BIN)/pbrlang fmt programs
 
 clean:
 	rm -rf $(VENV) build dist *.egg-info
