@@ -329,6 +329,92 @@ def cmd_fmt(a: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def cmd_synth(a: argparse.Namespace) -> int:
+    import signal
+
+    from pbrlang.synth import driver
+    from pbrlang.synth.task import check_task, load_task, with_overrides
+
+    task = with_overrides(
+        load_task(a.task), time_budget_s=a.time_budget, max_candidates=a.max_candidates, eval_seeds=a.eval_seeds
+    )
+    domain = make_domain(task.env, {**task.env_args, **parse_env_args(a.env_arg)})
+    check_task(task, domain.signature)
+    sketch = task.sketch
+    if a.sketch is not None:
+        sketch = Path(a.sketch).read_text(encoding="utf-8") if Path(a.sketch).is_file() else a.sketch
+    if a.method not in ("prog", "sket+prog"):
+        raise UsageError(f"unknown --method {a.method!r}; this version has: prog (Sket+PBR_Prog, sketch given)")
+    if sketch is None:
+        raise UsageError(
+            f"{a.task}: no loop sketch: give one with --sketch or `sketch = ...` in the task file "
+            "(PBR_Prog completes a given sketch; the sketch search PBR_Sket is not in this version)"
+        )
+    try:
+        driver.sketch_program(sketch, domain, a.sketch if a.sketch and Path(a.sketch).is_file() else "<sketch>")
+    except ValueError as e:
+        raise UsageError(f"bad sketch: {e}") from None
+    out_dir = Path(os.path.normpath(a.out if a.out else task.output_dir()))
+
+    stop = {"signal": None}
+
+    def on_signal(signum, frame):
+        stop["signal"] = signum
+
+    old = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
+    live = None
+    try:
+        progress = None
+        if not a.json and err.is_terminal:
+            live, progress = _synth_display(task)
+        s = driver.synthesize(task, domain, sketch, a.seed, progress, lambda: stop["signal"] is not None)
+    finally:
+        if live is not None:
+            live.stop()
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
+    prog_path, json_path = driver.write_outputs(s, out_dir, a.annotate)
+    if a.json:
+        print(json.dumps(s.record))
+    else:
+        out.print(s.annotated_text if a.annotate else s.program_text, markup=False, end="")
+        r = s.record
+        out.print(
+            f"[bold]{r['status']}[/bold]: train reward {r['train_reward']:.4f} ({r['seeds_solved']}/{task.train_seeds} seeds), "
+            f"eval reward {r['eval_reward']:.4f} over {task.eval_seeds} seeds, success {r['eval_success_rate']:.1%}; "
+            f"{r['candidates']:,} candidates, {r['simulator_steps']:,} steps, {r['wall_time_s']:.2f} s"
+        )
+        out.print(f"wrote {prog_path} and {json_path}", markup=False)
+    if stop["signal"] is not None:
+        err.print("interrupted: the best program so far and its record are written")
+        return 128 + int(stop["signal"])
+    return EXIT_OK
+
+
+def _synth_display(task):
+    from rich.live import Live
+
+    start = time.perf_counter()
+    live = Live(console=err, refresh_per_second=8, transient=True)
+    live.start()
+
+    def progress(search) -> None:
+        st = search.stats
+        best = search.best_reward
+        grid = Table.grid(padding=(0, 2))
+        grid.add_row(
+            f"[bold]{task.name}[/bold]",
+            f"best reward {best:.4f}" if best > float("-inf") else "best reward -",
+            f"seeds solved {min(search.i, task.train_seeds)}/{task.train_seeds}",
+            f"candidates {st.candidates:,}",
+            f"queue {len(search.queue):,}",
+            f"{time.perf_counter() - start:.1f} s / {task.time_budget_s:g} s",
+        )
+        live.update(grid)
+
+    return live, progress
+
+
 def cmd_envs(a: argparse.Namespace) -> int:
     from pbrlang.domains import base
 
@@ -387,6 +473,20 @@ def build_parser() -> argparse.ArgumentParser:
     f.add_argument("--seeds", type=int, default=10, metavar="N", help="seeds run by --annotate (default 10)")
     env_args(f, False)
     f.set_defaults(func=cmd_fmt)
+
+    y = sub.add_parser("synth", help="synthesize a program for a task file (PBR_Prog on a loop sketch)")
+    y.add_argument("task", metavar="TASK.toml")
+    y.add_argument("--sketch", metavar="SKETCH", help="loop sketch: .pbr text or a file (overrides the task's)")
+    y.add_argument("--seed", type=int, default=0, help="run seed: picks the training seeds (default 0)")
+    y.add_argument("--out", metavar="DIR", help="output directory (default: the task's out_dir)")
+    y.add_argument("--annotate", action="store_true", help="print and write the program with inferred pre/postconditions")
+    y.add_argument("--json", action="store_true", help="print the run record as one JSON object")
+    y.add_argument("--method", default="sket+prog", help="search method (this version: sket+prog)")
+    y.add_argument("--time-budget", type=float, metavar="S", help="search time budget in seconds (overrides the task)")
+    y.add_argument("--max-candidates", type=int, metavar="N", help="candidate budget (overrides the task)")
+    y.add_argument("--eval-seeds", type=int, metavar="N", help="evaluation seeds (overrides the task)")
+    y.add_argument("--env-arg", action="append", default=[], metavar="K=V")
+    y.set_defaults(func=cmd_synth)
 
     e = sub.add_parser("envs", help="list domains, or print one's signature")
     e.add_argument("--show", metavar="ID", help="print the signature of domain ID in .pbr syntax")

@@ -1,0 +1,236 @@
+"""Algorithm 1 (PBR_Prog): reward-guided completion of a loop sketch.
+
+A priority queue ``Q`` of partial programs, ordered by ``reward - lambda * COST``
+(reward averaged over the N training seeds, EVAL), is expanded at the
+nonterminal each program reached when it was executed (REDUCE) on its seed.
+A complete program that reaches the threshold xi on seed i moves the search on
+to seed i + 1 (progression).  Search state persists in the object, so a search
+can be resumed with more budget — PBR_Sket (MCTS) resumes a leaf's queue.
+
+Where the printed pseudo-code is ambiguous, this module does the evident intent,
+and says so: line 10 keeps the *better* program; a program that already solves
+the next seed moves on at once; and when all N seeds are passed, the program is
+re-checked on all of them (a later conditional could in principle break an
+earlier seed) and the search goes back to the first seed that fails.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+from pbrlang.domains.base import Domain
+from pbrlang.runtime.outcome import Budget, Status
+from pbrlang.synth.program import Act, Hole, Program, Skip, cost, find_pending_options, replace_hole
+from pbrlang.synth.rules import Reduced, reduce, run_plain
+
+
+@dataclass
+class SearchConfig:
+    """The knobs of PBR_Prog (normally filled from a task file)."""
+
+    actions: tuple[tuple[str, tuple[str, ...]], ...]
+    """Ground actions the synthesizer may enumerate; ``("return", ())`` for return."""
+    predicate_mask: int
+    """Bits of alpha(sigma) (ground predicates) the abstraction and conditions use."""
+    train_seeds: tuple[int, ...]
+    threshold: float = 1.0
+    lam: float = 0.04
+    penalty: float = 0.1
+    """Subtracted from the reward of a run that ends by a budget (does not terminate)."""
+    budget: Budget = Budget()
+    eval_scope: str = "all"
+
+
+@dataclass
+class SearchStats:
+    candidates: int = 0
+    """Programs executed by REDUCE after an expansion (Algorithm 1, line 15)."""
+    evaluations: int = 0
+    """Episodes run by EVAL."""
+    steps: int = 0
+    """Simulator steps (skill calls) over all executions."""
+    pruned: int = 0
+    queue_max: int = 0
+    elapsed: float = 0.0
+
+
+@dataclass
+class Entry:
+    program: Program
+    hole: int | None
+    reward: float
+    seed_index: int
+
+
+@dataclass
+class ProgResult:
+    status: str
+    """``solved`` (threshold on all N seeds), ``budget`` (time/candidates ran out),
+    ``exhausted`` (queue empty) or ``interrupted``."""
+    program: Program
+    train_reward: float
+    seeds_solved: int
+    stats: SearchStats = field(default_factory=SearchStats)
+
+
+class PBRProg:
+    """PBR_Prog on one sketch, resumable: call :meth:`run` again to continue."""
+
+    def __init__(self, domain: Domain, sketch: Program, config: SearchConfig):
+        self.domain = domain
+        self.config = config
+        self.budget = config.budget.resolve(domain.horizon)
+        self.skills = {name: domain.skill(name) for name, _ in config.actions if name != "return"}
+        self.alpha = domain.abstraction()
+        self.mask = config.predicate_mask
+        self.queue: list = []
+        self._tiebreak = itertools.count()  # equal priority: first in, first out
+        self.best = sketch
+        self.best_reward = float("-inf")
+        self.i = 0
+        self.started = False
+        self.solved = False
+        self.stats = SearchStats()
+
+    # -- execution -------------------------------------------------------------------
+    def _reward(self, red: Reduced) -> float:
+        r = red.reward
+        if red.status is not None and red.status.is_budget:
+            r -= self.config.penalty
+        return r
+
+    def reduce(self, program: Program, seed_index: int) -> Reduced:
+        seed = self.config.train_seeds[seed_index]
+        red = reduce(program, self.domain.reset(seed), self.skills, self.alpha, self.mask, self.budget.horizon, self.budget.fuel)
+        self.stats.steps += red.steps
+        return red
+
+    def plain(self, program: Program, seed_index: int) -> Reduced:
+        seed = self.config.train_seeds[seed_index]
+        red = run_plain(
+            program, self.domain.reset(seed), self.skills, self.alpha, self.mask,
+            self.budget.horizon, self.budget.fuel, transparent=True,
+        )
+        self.stats.steps += red.steps
+        self.stats.evaluations += 1
+        return red
+
+    def evaluate(self, program: Program, known: tuple[int, float] | None = None) -> float:
+        """EVAL: the program's mean reward over all N training seeds.
+
+        A conditional ACTION-LAZYBRANCH has just added is scored as if absent: its
+        body is undetermined, and IF-ERASE can always turn it back into exactly that
+        program, so the reward without it is what the program can already achieve.
+        (Stopping at its hole instead ranks every new conditional below its parent
+        on the other seeds, and the search drowns in the parent's siblings.)
+        """
+        n = len(self.config.train_seeds) if self.config.eval_scope == "all" else min(len(self.config.train_seeds), known[0] + 1 if known else 1)
+        total = 0.0
+        for k in range(n):
+            if known is not None and k == known[0]:
+                total += known[1]
+            else:
+                total += self._reward(self.plain(program, k))
+        return total / n
+
+    def per_seed(self, program: Program) -> list[float]:
+        return [self._reward(self.plain(program, k)) for k in range(len(self.config.train_seeds))]
+
+    # -- the queue ---------------------------------------------------------------------
+    def push(self, entry: Entry) -> None:
+        priority = entry.reward - self.config.lam * cost(entry.program.body)
+        heapq.heappush(self.queue, (-priority, next(self._tiebreak), entry))
+        self.stats.queue_max = max(self.stats.queue_max, len(self.queue))
+
+    def expansions(self, program: Program, hole: int):
+        """EXPAND: every production of the block nonterminal ``??C ::= ??c; ??C | skip``."""
+        options = find_pending_options(program.body, hole)
+        for cond in options or (None,):
+            for name, args in self.config.actions:
+                yield Program(replace_hole(program.body, hole, (Act(name, args), Hole(hole)), cond), program.next_hole)
+            if not options:  # an if whose body is only `skip` can never merge (IF-MERGE-FAIL)
+                yield Program(replace_hole(program.body, hole, (Skip(),)), program.next_hole)
+
+    def _advance(self) -> None:
+        """Lines 4-7: REDUCE the best program on seed i; move on while it already solves it."""
+        n = len(self.config.train_seeds)
+        while True:
+            if self.i >= n:
+                rewards = self.per_seed(self.best)
+                failing = [k for k, r in enumerate(rewards) if r < self.config.threshold - 1e-9]
+                if not failing:
+                    self.solved = True
+                    self.best_reward = sum(rewards) / n
+                    return
+                self.i = failing[0]
+            red = self.reduce(self.best, self.i)
+            if red.program is None:
+                return
+            r = self._reward(red)
+            if not red.partial and r >= self.config.threshold - 1e-9:
+                self.best = red.program
+                self.i += 1
+                continue
+            self.push(Entry(red.program, red.hole, self.evaluate(red.program, (self.i, r)), self.i))
+            return
+
+    # -- Algorithm 1 ----------------------------------------------------------------------
+    def run(
+        self,
+        time_budget: float | None = None,
+        max_candidates: int | None = None,
+        progress: Callable[["PBRProg"], None] | None = None,
+        should_stop: Callable[[], bool] | None = None,
+    ) -> ProgResult:
+        """Search until solved or a budget is reached; budgets count from this call."""
+        start = time.perf_counter()
+        deadline = None if time_budget is None else start + time_budget
+        cand_limit = None if max_candidates is None else self.stats.candidates + max_candidates
+        last_report = 0.0
+        status = "budget"
+        if not self.started:
+            self.started = True
+            self._advance()
+        while not self.solved:
+            if not self.queue:
+                status = "exhausted"
+                break
+            if (deadline is not None and time.perf_counter() >= deadline) or (
+                cand_limit is not None and self.stats.candidates >= cand_limit
+            ):
+                break
+            if should_stop is not None and should_stop():
+                status = "interrupted"
+                break
+            _, _, entry = heapq.heappop(self.queue)
+            if entry.reward > self.best_reward:  # line 10
+                self.best, self.best_reward = entry.program, entry.reward
+            if entry.hole is None:  # line 11: complete programs are not expanded
+                continue
+            for candidate in self.expansions(entry.program, entry.hole):  # lines 12-13
+                self.stats.candidates += 1
+                red = self.reduce(candidate, entry.seed_index)  # lines 14-15
+                if red.program is None:
+                    self.stats.pruned += 1
+                    continue
+                r = self._reward(red)
+                if not red.partial and r >= self.config.threshold - 1e-9:  # line 16
+                    self.best, self.i = red.program, entry.seed_index + 1  # line 17
+                    self.best_reward = max(self.best_reward, r)
+                    self._advance()  # line 18, then lines 4-7 on the next seed
+                    break
+                self.push(Entry(red.program, red.hole, self.evaluate(red.program, (entry.seed_index, r)), entry.seed_index))
+            now = time.perf_counter()
+            if progress is not None and now - last_report > 0.1:
+                last_report = now
+                progress(self)
+        if self.solved:
+            status = "solved"
+        self.stats.elapsed += time.perf_counter() - start
+        if progress is not None:
+            progress(self)
+        return ProgResult(status, self.best, self.best_reward, min(self.i, len(self.config.train_seeds)), self.stats)

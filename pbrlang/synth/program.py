@@ -1,0 +1,275 @@
+"""Partial programs as the synthesizer sees them (§4.1).
+
+The same statements as the AST, but conditions are literals over the task's
+ground predicates (``(index, positive)``), annotations are bit-mask
+:class:`~pbrlang.runtime.abstraction.Conjunction` s, holes carry a unique id,
+and an ``if`` added by ACTION-LAZYBRANCH stays *pending* until IF-MERGE gives it
+an ``else`` or IF-ERASE removes it.  Nodes are immutable; synthesis rules build
+new programs.  :func:`to_ast` / :func:`from_ast` convert for printing and parsing.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Union
+
+from pbrlang.lang import ast as A
+from pbrlang.lang.signature import Signature
+from pbrlang.runtime.abstraction import Conjunction
+
+Lit = tuple[int, bool]
+"""A condition ``h`` or ``not h``: (index of the ground predicate, positive)."""
+
+
+@dataclass(frozen=True, slots=True)
+class Act:
+    """An action ``{pre} c {post}``; ``name == "return"`` is the return action (§5)."""
+
+    name: str
+    args: tuple[str, ...] = ()
+    pre: Conjunction | None = None
+    post: Conjunction | None = None
+
+    def same_action(self, other: object) -> bool:
+        return type(other) is Act and other.name == self.name and other.args == self.args
+
+
+@dataclass(frozen=True, slots=True)
+class Skip:
+    """The command that completes a block (eq. 6)."""
+
+
+@dataclass(frozen=True, slots=True)
+class Hole:
+    """A code-block nonterminal ``??C`` (eq. 6), identified by ``id``."""
+
+    id: int
+
+
+@dataclass(frozen=True, slots=True)
+class If:
+    cond: Lit
+    then: tuple
+    orelse: tuple = ()
+    pending: bool = False
+    """Added by ACTION-LAZYBRANCH and not yet merged (no else, body still open)."""
+    options: tuple[Lit, ...] = ()
+    """While the body is still the first hole: the other conditions LAZYBRANCH allows."""
+    pre: Conjunction | None = None
+    post: Conjunction | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class While:
+    cond: Lit
+    body: tuple
+    pre: Conjunction | None = None
+    post: Conjunction | None = None
+
+
+Stmt = Union[Act, Skip, Hole, If, While]
+
+RULE_COSTS = {Act: 1.0, If: 1.0, While: 1.0, Skip: 0.0, Hole: 0.0}
+"""cost(l) per production rule (§4.1): one per action, conditional and loop."""
+
+
+@dataclass(frozen=True, slots=True)
+class Program:
+    body: tuple
+    next_hole: int
+    """A fresh hole id (ids are unique within a program)."""
+
+
+# ----- structure ---------------------------------------------------------------
+
+
+def cost(stmts: tuple) -> float:
+    """COST(epsilon): the sum of the costs of the production rules used."""
+    total = 0.0
+    for s in stmts:
+        if type(s) is If and s.options:
+            continue  # a conditional ACTION-LAZYBRANCH just added: no production used yet
+        total += RULE_COSTS[type(s)]
+        if type(s) is While:
+            total += cost(s.body)
+        elif type(s) is If:
+            total += cost(s.then) + cost(s.orelse)
+    return total
+
+
+def holes(stmts: tuple) -> list[int]:
+    out: list[int] = []
+    for s in stmts:
+        t = type(s)
+        if t is Hole:
+            out.append(s.id)
+        elif t is While:
+            out += holes(s.body)
+        elif t is If:
+            out += holes(s.then) + holes(s.orelse)
+    return out
+
+
+def replace_hole(stmts: tuple, hole_id: int, new: tuple, cond: Lit | None = None) -> tuple:
+    """``stmts`` with hole ``hole_id`` replaced by the statements ``new``.
+
+    ``cond`` re-chooses the condition of the pending ``if`` whose first hole it is
+    (the alternatives ACTION-LAZYBRANCH offered).
+    """
+    out = []
+    for s in stmts:
+        t = type(s)
+        if t is Hole and s.id == hole_id:
+            out.extend(new)
+        elif t is While:
+            out.append(While(s.cond, replace_hole(s.body, hole_id, new, cond), s.pre, s.post))
+        elif t is If:
+            if s.options and s.then == (Hole(hole_id),):
+                out.append(If(cond if cond is not None else s.cond, new, s.orelse, s.pending, (), s.pre, s.post))
+            else:
+                out.append(
+                    If(s.cond, replace_hole(s.then, hole_id, new, cond), replace_hole(s.orelse, hole_id, new, cond),
+                       s.pending, s.options, s.pre, s.post)
+                )
+        else:
+            out.append(s)
+    return tuple(out)
+
+
+def find_pending_options(stmts: tuple, hole_id: int) -> tuple[Lit, ...]:
+    """The conditions ACTION-LAZYBRANCH allowed for the fresh ``if`` around ``hole_id``."""
+    for s in stmts:
+        t = type(s)
+        if t is If:
+            if s.options and s.then == (Hole(hole_id),):
+                return s.options
+            found = find_pending_options(s.then, hole_id) or find_pending_options(s.orelse, hole_id)
+            if found:
+                return found
+        elif t is While:
+            found = find_pending_options(s.body, hole_id)
+            if found:
+                return found
+    return ()
+
+
+def finalize(stmts: tuple) -> tuple:
+    """The program as output: unreached holes and completion markers removed."""
+    out = []
+    for s in stmts:
+        t = type(s)
+        if t is Hole or t is Skip:
+            continue
+        if t is While:
+            out.append(While(s.cond, finalize(s.body), s.pre, s.post))
+        elif t is If:
+            then = finalize(s.then)
+            if then or s.orelse:
+                out.append(If(s.cond, then, finalize(s.orelse), False, (), s.pre, s.post))
+        else:
+            out.append(s)
+    return tuple(out)
+
+
+# ----- conversion ---------------------------------------------------------------
+
+
+class SketchError(ValueError):
+    """A sketch the synthesizer cannot start from (the message says why)."""
+
+
+def lit_to_cond(lit: Lit, sig: Signature) -> A.Cond:
+    name, args = sig.ground_predicates()[lit[0]]
+    pred = A.Pred(name, args)
+    return pred if lit[1] else A.Not(pred)
+
+
+def to_ast(program: Program | tuple, sig: Signature, annotations: bool = True) -> A.Program:
+    body = program.body if isinstance(program, Program) else program
+    return A.Program(body=_stmts_to_ast(body, sig, annotations))
+
+
+def _conj(c: Conjunction | None, sig: Signature, on: bool) -> A.Conj | None:
+    return c.to_ast(sig) if (on and c is not None) else None
+
+
+def _stmts_to_ast(stmts: tuple, sig: Signature, ann: bool) -> tuple[A.Stmt, ...]:
+    out: list[A.Stmt] = []
+    for s in stmts:
+        t = type(s)
+        if t is Act:
+            pre, post = _conj(s.pre, sig, ann), _conj(s.post, sig, ann)
+            if s.name == "return":
+                out.append(A.Return(pre=pre))
+            else:
+                out.append(A.Call(s.name, s.args, pre=pre, post=post))
+        elif t is Skip:
+            out.append(A.Skip())
+        elif t is Hole:
+            out.append(A.Hole("C", s.id))
+        elif t is While:
+            out.append(
+                A.While(lit_to_cond(s.cond, sig), _stmts_to_ast(s.body, sig, ann),
+                        pre=_conj(s.pre, sig, ann), post=_conj(s.post, sig, ann))
+            )
+        else:
+            out.append(
+                A.If(lit_to_cond(s.cond, sig), _stmts_to_ast(s.then, sig, ann), _stmts_to_ast(s.orelse, sig, ann),
+                     pre=_conj(s.pre, sig, ann), post=_conj(s.post, sig, ann))
+            )
+    return tuple(out)
+
+
+def cond_to_lit(cond: A.Cond, sig: Signature) -> Lit:
+    positive = True
+    while isinstance(cond, A.Not):
+        cond, positive = cond.arg, not positive
+    if not isinstance(cond, A.Pred):
+        raise SketchError("sketch conditions must be `h` or `not h` (no and/or)")
+    index = {g: i for i, g in enumerate(sig.ground_predicates())}
+    key = (cond.name, cond.args)
+    if key not in index:
+        raise SketchError(f"unknown predicate {cond.name}({', '.join(cond.args)}) in the sketch")
+    return (index[key], positive)
+
+
+def from_ast(prog: A.Program, sig: Signature) -> Program:
+    """A loop sketch (``??C`` holes, loops, actions) as a synthesizer program."""
+    if prog.procedures or prog.imports:
+        raise SketchError("a sketch is a single main body: no procedures or imports")
+    counter = [0]
+    used = {h.index for h in A.holes(prog.body) if h.index is not None}
+    taken: set[int] = set()
+
+    def fresh() -> int:
+        while counter[0] in used:
+            counter[0] += 1
+        used.add(counter[0])
+        return counter[0]
+
+    def conv(stmts) -> tuple:
+        out = []
+        for s in stmts:
+            if isinstance(s, A.Hole):
+                if s.kind != "C":
+                    raise SketchError(
+                        f"PBR_Prog completes ??C holes; the sketch has ??{s.kind}"
+                        + (" (a loop-sketch hole: run full PBR without --sketch)" if s.kind == "S" else "")
+                    )
+                hid = s.index if s.index is not None and s.index not in taken else fresh()
+                taken.add(hid)
+                out.append(Hole(hid))
+            elif isinstance(s, A.Call):
+                out.append(Act(s.name, s.args))
+            elif isinstance(s, A.Return):
+                out.append(Act("return"))
+            elif isinstance(s, A.Skip):
+                continue
+            elif isinstance(s, A.While):
+                out.append(While(cond_to_lit(s.cond, sig), conv(s.body)))
+            elif isinstance(s, A.If):
+                out.append(If(cond_to_lit(s.cond, sig), conv(s.then), conv(s.orelse)))
+        return tuple(out)
+
+    body = conv(prog.body)
+    return Program(body, max(used, default=-1) + 1)

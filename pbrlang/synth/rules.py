@@ -1,0 +1,347 @@
+"""The synthesis rules of Figs. 9, 13, 16 and 17, and REDUCE, which applies them
+while executing a (partial) program from a state: ``sigma, S |> S', sigma', r``.
+
+Each rule that rewrites a statement is a function named after it.  The rules
+that only steer execution (IF-T, IF-F, WHILE-SKIP, WHILE-SKETCH1, WHILE-SKETCH2,
+COMP1, COMP2) are the branches of :class:`Reducer`, marked where they occur.
+
+Theorem 4.1 (soundness) — if ``sigma, S |> S', sigma', r`` then
+``<sigma, S'> => sigma', r`` — is property-tested against :func:`run_plain`.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+from pbrlang.runtime.abstraction import Conjunction
+from pbrlang.runtime.outcome import Status
+from pbrlang.synth.program import Act, Hole, If, Lit, Program, Skip, While
+
+# Signals a statement's execution ends with.
+OK, STOP, END, PRUNE, SKIP = range(5)
+
+
+# ----- action rules (Fig. 9) ---------------------------------------------------------
+
+
+def action_hoare(c: Act, before: Conjunction, after: Conjunction) -> Act:
+    """ACTION-HOARE: a newly enumerated action gets {alpha(sigma)} c {alpha(sigma')}."""
+    return Act(c.name, c.args, before, after)
+
+
+def action_monitor(c: Act, after: int) -> bool:
+    """ACTION-MONITOR applies (nothing changes) when alpha(sigma') => psi."""
+    return c.post is not None and c.post.holds(after)
+
+
+def action_widen(c: Act, after: Conjunction) -> Act:
+    """ACTION-WIDEN: psi := psi |_| alpha(sigma') for an unseen post-state."""
+    return Act(c.name, c.args, c.pre, after if c.post is None else c.post.join(after))
+
+
+def lazybranch_options(pre: Conjunction, bits: int) -> tuple[Lit, ...]:
+    """The conditions b with b(sigma) true where phi disagrees with sigma."""
+    diff = (bits ^ pre.value) & pre.care
+    out = []
+    i = 0
+    while diff:
+        if diff & 1:
+            out.append((i, bool(bits >> i & 1)))
+        diff >>= 1
+        i += 1
+    return tuple(out)
+
+
+def action_lazybranch(c: Act, bits: int, hole_id: int) -> If | None:
+    """ACTION-LAZYBRANCH: when not phi(sigma), an ``if (b) { ??S }`` goes before c.
+
+    Returns the new pending ``if`` (whose first hole is ``hole_id``; the other
+    admissible conditions are kept as its options), or None if phi(sigma) holds.
+    """
+    if c.pre is None or c.pre.holds(bits):
+        return None
+    options = lazybranch_options(c.pre, bits)
+    return If(options[0], (Hole(hole_id),), (), True, options)
+
+
+# ----- compound rules -------------------------------------------------------------------
+
+
+def compound_hoare_widen(pre: Conjunction | None, post: Conjunction | None, before: Conjunction, after: Conjunction):
+    """COMPOUND-HOARE (first execution) / COMPOUND-WIDEN (later ones) for a compound statement."""
+    return (before if pre is None else pre.join(before), after if post is None else post.join(after))
+
+
+# ----- conditional rules (Fig. 13) ------------------------------------------------------
+
+
+def join(cond: Lit, s1: tuple, s2: tuple) -> tuple | None:
+    """The paper's join(S1, S2): find a merge point for ``if (b) {S1}; S2``.
+
+    ``s1`` is ``s_1; ...; {phi_k} s_k {psi_k}; skip``.  The merge point is the first
+    action ``s_j`` of ``s2`` equal to ``s_k`` with psi_k => psi_j.  Returns
+    ``(if (b) S1' else S2', {phi_k |_| phi_j} s_j {psi_j}, S2'')`` or None.
+    """
+    if len(s1) < 2 or type(s1[-1]) is not Skip or type(s1[-2]) is not Act:
+        return None
+    sk = s1[-2]
+    if sk.post is None:
+        return None
+    for j, sj in enumerate(s2):
+        if sk.same_action(sj) and sj.post is not None and sk.post.implies(sj.post):
+            merged = Act(sj.name, sj.args, sk.pre.join(sj.pre), sj.post)
+            branch = If(cond, s1[:-2], s2[:j], False, (), None, merged.pre)
+            return branch, merged, s2[j + 1 :]
+    return None
+
+
+def if_merge(cond: Lit, s1: tuple, s2: tuple) -> tuple | None:
+    """IF-MERGE: the merged statements, or None for IF-MERGE-FAIL (the program is pruned)."""
+    merged = join(cond, s1, s2)
+    if merged is None:
+        return None
+    branch, act, rest = merged
+    return (branch, act) + rest
+
+
+def if_erase_applies(pending: If, s2: tuple) -> bool:
+    """IF-ERASE: the body's first (new) action is the first action of S2."""
+    return (
+        bool(pending.then)
+        and type(pending.then[0]) is Act
+        and pending.then[0].pre is None
+        and bool(s2)
+        and pending.then[0].same_action(s2[0])
+        and s2[0].pre is not None
+    )
+
+
+def if_erase(c1: Act, c2: Act, before: Conjunction, after: Conjunction) -> Act:
+    """IF-ERASE: drop the conditional; {phi2 |_| phi1} c {psi1 |_| psi2}."""
+    if c2.name == "return":
+        return Act(c2.name, c2.args, c2.pre.join(before), None)
+    return Act(c2.name, c2.args, c2.pre.join(before), after if c2.post is None else c2.post.join(after))
+
+
+# ----- loop rules (Fig. 16) --------------------------------------------------------------
+
+
+def while_synth_prunes(cond_holds_after_body: bool) -> bool:
+    """WHILE-SYNTH: a just-completed body must leave the loop condition true, else prune."""
+    return not cond_holds_after_body
+
+
+# ----- REDUCE ----------------------------------------------------------------------------
+
+
+class Reducer:
+    """One execution of REDUCE (or of the plain semantics, ``synthesize=False``) on a world."""
+
+    def __init__(
+        self,
+        world,
+        skills: dict[str, Callable],
+        alpha: Callable,
+        mask: int,
+        horizon: int,
+        fuel: int,
+        next_hole: int = 0,
+        synthesize: bool = True,
+        transparent: bool = False,
+    ):
+        self.world = world
+        self.skills = skills
+        self.alpha = alpha
+        self.mask = mask
+        self.horizon = horizon
+        self.fuel = fuel
+        self.next_hole = next_hole
+        self.synthesize = synthesize
+        self.transparent = transparent
+        self.steps = 0
+        self.iterations = 0
+        self.reward = 0.0
+        self.bits = alpha(world) & mask
+        self.hole: int | None = None
+        self.status: Status | None = None
+
+    def state(self) -> Conjunction:
+        return Conjunction(self.mask, self.bits)
+
+    def holds(self, lit: Lit) -> bool:
+        return bool(self.bits >> lit[0] & 1) == lit[1]
+
+    # -- actions ----------------------------------------------------------------------
+    def action(self, c: Act) -> tuple[object, int]:
+        bits = self.bits
+        if self.synthesize:
+            branch = action_lazybranch(c, bits, self.next_hole)
+            if branch is not None:
+                self.next_hole += 1
+                self.hole = branch.then[0].id
+                return branch, STOP
+        if c.name == "return":
+            self.status = Status.RETURNED
+            if self.synthesize and c.pre is None:
+                c = Act(c.name, c.args, self.state(), None)
+            return c, END
+        if self.steps >= self.horizon:
+            self.status = Status.HORIZON
+            return c, END
+        world = self.world
+        self.reward += self.skills[c.name](world, *c.args)
+        self.steps += 1
+        after_bits = self.alpha(world) & self.mask
+        self.bits = after_bits
+        if self.synthesize:
+            if c.pre is None:
+                c = action_hoare(c, Conjunction(self.mask, bits), Conjunction(self.mask, after_bits))
+            elif not action_monitor(c, after_bits):
+                c = action_widen(c, Conjunction(self.mask, after_bits))
+        if world.done:
+            self.status = Status.TERMINATED
+            return c, END
+        return c, OK
+
+    # -- sequences (COMP1 / COMP2) -------------------------------------------------------
+    def seq(self, stmts: tuple) -> tuple[tuple, int]:
+        out = list(stmts)
+        i = 0
+        while i < len(out):
+            s = out[i]
+            t = type(s)
+            if t is Act:
+                new, sig = self.action(s)
+                if sig == STOP and type(new) is If:  # ACTION-LAZYBRANCH: the if goes before c
+                    out.insert(i, new)
+                    return tuple(out), STOP
+                out[i] = new
+            elif t is If:
+                if s.pending:
+                    sig, i = self.pending_if(out, i)
+                    if sig == OK:
+                        continue
+                    return tuple(out), sig
+                new, sig = self.if_(s)
+                out[i] = new
+            elif t is While:
+                new, sig = self.while_(s)
+                out[i] = new
+            elif t is Hole:
+                self.hole = s.id
+                return tuple(out), STOP
+            else:  # Skip: a completed block
+                if i == len(out) - 1:
+                    return tuple(out), SKIP
+                del out[i]
+                continue
+            if sig != OK:  # COMP1: S1 stopped (hole, end, prune); S2 is not run
+                return tuple(out), sig
+            i += 1  # COMP2: go on with S2
+        return tuple(out), OK
+
+    # -- conditionals ----------------------------------------------------------------------
+    def if_(self, s: If) -> tuple[If, int]:
+        before = self.bits
+        if self.holds(s.cond):  # IF-T
+            then, sig = self.seq(s.then)
+            new = If(s.cond, then, s.orelse, False, (), s.pre, s.post)
+        else:  # IF-F
+            orelse, sig = self.seq(s.orelse)
+            new = If(s.cond, s.then, orelse, False, (), s.pre, s.post)
+        if sig == OK and self.synthesize:
+            pre, post = compound_hoare_widen(s.pre, s.post, Conjunction(self.mask, before), self.state())
+            new = If(new.cond, new.then, new.orelse, False, (), pre, post)
+        return new, sig
+
+    def pending_if(self, out: list, i: int) -> tuple[int, int]:
+        """A lazily added ``if (b) {S1}; S2``: IF-ERASE, IF-MERGE(-FAIL), or run it as IF-T/IF-F.
+
+        Rewrites ``out`` in place and returns (signal, index to continue at).
+        """
+        s: If = out[i]
+        if not self.holds(s.cond) or (self.transparent and s.options):
+            return OK, i + 1  # IF-F on an if without else: S2 runs next
+        rest = tuple(out[i + 1 :])
+        if self.synthesize and if_erase_applies(s, rest):
+            c2 = rest[0]
+            before = self.state()
+            _, sig = self.action(Act(c2.name, c2.args))
+            out[i : i + 2] = [if_erase(s.then[0], c2, before, Conjunction(self.mask, self.bits))]
+            if sig != OK:
+                return sig, i
+            return OK, i + 1
+        then, sig = self.seq(s.then)
+        if sig == SKIP and self.synthesize:
+            merged = if_merge(s.cond, then, rest)
+            if merged is None:  # IF-MERGE-FAIL
+                return PRUNE, i
+            out[i:] = merged  # IF-MERGE: S1 and the merge action ran; S2'' is next
+            return OK, i + 2
+        out[i] = If(s.cond, then, s.orelse, True, s.options if then == s.then else (), s.pre, s.post)
+        if sig == SKIP:  # plain semantics: a completed body is just a body
+            return OK, i + 1
+        return sig, i
+
+    # -- loops -------------------------------------------------------------------------------
+    def while_(self, s: While) -> tuple[While, int]:
+        before = self.bits
+        body = s.body
+        while self.holds(s.cond):  # WHILE-T (WHILE-F ends the loop: WHILE-SKIP if never entered)
+            if self.iterations >= self.fuel:
+                self.status = Status.FUEL
+                return While(s.cond, body, s.pre, s.post), END
+            self.iterations += 1
+            body, sig = self.seq(body)
+            if sig == SKIP:
+                body = body[:-1]
+                if self.synthesize and while_synth_prunes(self.holds(s.cond)):  # WHILE-SYNTH
+                    return While(s.cond, body, s.pre, s.post), PRUNE
+            elif sig != OK:  # WHILE-SKETCH1 / WHILE-SKETCH2: the body became a new sketch
+                return While(s.cond, body, s.pre, s.post), sig
+        pre, post = s.pre, s.post
+        if self.synthesize:
+            pre, post = compound_hoare_widen(pre, post, Conjunction(self.mask, before), self.state())
+        return While(s.cond, body, pre, post), OK
+
+
+class Reduced:
+    """The result of REDUCE: the new program (None if pruned) and where execution ended."""
+
+    __slots__ = ("program", "status", "hole", "reward", "steps", "world")
+
+    def __init__(self, program, status, hole, reward, steps, world):
+        self.program, self.status, self.hole, self.reward, self.steps, self.world = (
+            program, status, hole, reward, steps, world)
+
+    @property
+    def partial(self) -> bool:
+        """True when execution stopped at a hole: sigma' = (bottom, ??)."""
+        return self.hole is not None
+
+
+def _run(program: Program, world, skills, alpha, mask, horizon, fuel, synthesize, transparent=False) -> Reduced:
+    r = Reducer(world, skills, alpha, mask, horizon, fuel, program.next_hole, synthesize, transparent)
+    body, sig = r.seq(program.body)
+    if sig == PRUNE:
+        return Reduced(None, None, None, r.reward, r.steps, world)
+    if sig == SKIP:
+        body = body[:-1] if synthesize else body
+        sig = OK
+    status = Status.HOLE if sig == STOP else (r.status if sig == END else Status.FINISHED)
+    new = Program(body, r.next_hole) if synthesize else program
+    return Reduced(new, status, r.hole if sig == STOP else None, r.reward, r.steps, world)
+
+
+def reduce(program: Program, world, skills, alpha, mask, horizon, fuel) -> Reduced:
+    """REDUCE(sigma, epsilon): execute ``program`` from ``world``, applying the rules."""
+    return _run(program, world, skills, alpha, mask, horizon, fuel, True)
+
+
+def run_plain(program: Program, world, skills, alpha, mask, horizon, fuel, transparent: bool = False) -> Reduced:
+    """The plain semantics of Fig. 8 on a synthesizer program (holes stop; nothing changes).
+
+    ``transparent`` runs a conditional that ACTION-LAZYBRANCH has just added (its body
+    still the first hole) as if it were not there: what EVAL scores it by (see complete.py).
+    """
+    return _run(program, world, skills, alpha, mask, horizon, fuel, False, transparent)

@@ -1,0 +1,226 @@
+"""Task files (``tasks/<domain>/<name>.toml``): what to synthesize, with what, and how hard to try.
+
+Example::
+
+    env = "karel-fourcorners"
+    sketch = "while (not present(marker)) { ??C1 } ??C2"
+    actions = ["move", "turnLeft", "turnRight", "put(marker)", "pickUp(marker)", "return"]
+    threshold = 1.0
+    train_seeds = 5
+    eval_seeds = 1000
+    lambda = 0.04
+    time_budget_s = 60
+
+    [env_args]
+    size = 12
+
+A bad file — a TOML syntax error, an unknown key, a wrong type, a predicate or
+action the domain lacks — is a :class:`PbrError` naming the file, the key and
+what is allowed (the CLI exits with 2).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+import tomllib
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any
+
+from pbrlang.lang.errors import Diagnostic, PbrError
+from pbrlang.lang.signature import Signature
+
+
+@dataclass(frozen=True)
+class Task:
+    """One synthesis task, as read from a task file."""
+
+    env: str
+    """Registered domain id, e.g. ``karel-harvester``."""
+    name: str = ""
+    """Name of the outputs (``<out_dir>/<name>.pbr`` and ``.json``); default: the file's stem."""
+    env_args: dict[str, Any] = field(default_factory=dict)
+    """Domain settings, e.g. ``{size = 12}``."""
+    sketch: str | None = None
+    """A loop sketch in .pbr syntax (``??C`` holes) for PBR_Prog; none: full PBR searches for one."""
+    predicates: tuple[str, ...] | None = None
+    """Predicates the synthesizer may use in conditions and annotations: names (every
+    ground instance) or ground calls like ``present(marker)``; default: all of the domain's."""
+    actions: tuple[str, ...] | None = None
+    """Actions it may enumerate: skill names, ground calls like ``put(marker)``, and
+    ``return``; default: every ground skill and ``return``."""
+    threshold: float = 1.0
+    """Reward threshold xi: a program reaching it on a seed solves that seed."""
+    train_seeds: int = 5
+    """N: the number of training seeds (the paper uses 5)."""
+    eval_seeds: int = 1000
+    """Seeds 0..eval_seeds-1 on which the final program is evaluated."""
+    lam: float = 0.04
+    """lambda: the weight of structural cost in the queue priority reward - lambda * COST."""
+    eval_scope: str = "all"
+    """Seeds EVAL averages over when ranking candidates: ``all`` N training seeds
+    (Algorithm 1), or ``progress``: only the seeds up to the one being searched."""
+    time_budget_s: float = 600.0
+    """Wall-clock budget for the search, in seconds."""
+    max_candidates: int = 5_000_000
+    """Budget on candidate programs executed (REDUCE calls after an expansion)."""
+    horizon: int | None = None
+    """Skill calls per episode; default: the domain's horizon."""
+    nontermination_penalty: float = 0.1
+    """Subtracted from the reward of a run that hits a budget instead of terminating (§5)."""
+    out_dir: str = "out"
+    """Directory for the program and its record, relative to the task file's directory
+    unless absolute (the CLI's --out overrides it)."""
+    path: str = ""
+    """The file this task was read from."""
+
+    def ground_actions(self, sig: Signature) -> tuple[tuple[str, tuple[str, ...]], ...]:
+        """The action space: ``(name, args)`` pairs, ``("return", ())`` for return."""
+        all_ground = sig.ground_skills()
+        if self.actions is None:
+            return all_ground + (("return", ()),)
+        out: list[tuple[str, tuple[str, ...]]] = []
+        for spec in self.actions:
+            name, args = _split_call(spec)
+            if name == "return" and not args:
+                out.append(("return", ()))
+            elif args is None:
+                out += [g for g in all_ground if g[0] == name]
+            else:
+                out.append((name, args))
+        return tuple(dict.fromkeys(out))
+
+    def predicate_mask(self, sig: Signature) -> int:
+        """The bits of alpha(sigma) this task's DSL uses."""
+        ground = sig.ground_predicates()
+        if self.predicates is None:
+            return (1 << len(ground)) - 1
+        mask = 0
+        for spec in self.predicates:
+            name, args = _split_call(spec)
+            for i, (n, a) in enumerate(ground):
+                if n == name and (args is None or a == args):
+                    mask |= 1 << i
+        return mask
+
+    def output_dir(self) -> Path:
+        p = Path(self.out_dir)
+        return p if p.is_absolute() or not self.path else Path(self.path).parent / p
+
+
+_CALL = re.compile(r"^\s*([A-Za-z_]\w*)\s*(?:\(\s*([^)]*)\))?\s*$")
+
+
+def _split_call(spec: str) -> tuple[str, tuple[str, ...] | None]:
+    m = _CALL.match(spec)
+    if not m:
+        raise ValueError(spec)
+    name, args = m.group(1), m.group(2)
+    if args is None:
+        return name, None
+    return name, tuple(a.strip() for a in args.split(",") if a.strip())
+
+
+_KEYS = {f.name: f for f in fields(Task) if f.name != "path"}
+_ALIASES = {"lambda": "lam"}
+_TYPES: dict[str, tuple[type, ...]] = {
+    "env": (str,),
+    "name": (str,),
+    "env_args": (dict,),
+    "sketch": (str,),
+    "predicates": (list,),
+    "actions": (list,),
+    "threshold": (int, float),
+    "train_seeds": (int,),
+    "eval_seeds": (int,),
+    "lam": (int, float),
+    "eval_scope": (str,),
+    "time_budget_s": (int, float),
+    "max_candidates": (int,),
+    "horizon": (int,),
+    "nontermination_penalty": (int, float),
+    "out_dir": (str,),
+}
+
+
+def _key_position(source: str, key: str) -> tuple[int | None, int | None]:
+    m = re.search(rf"^[ \t]*{re.escape(key)}[ \t]*=", source, re.M)
+    if not m:
+        return None, None
+    line = source.count("\n", 0, m.start()) + 1
+    return line, m.start() - (source.rfind("\n", 0, m.start()) + 1) + 1 + (len(m.group(0)) - len(m.group(0).lstrip()))
+
+
+def _err(path: str, source: str, key: str | None, message: str, hint: str | None = None) -> PbrError:
+    line, col = _key_position(source, key) if key else (None, None)
+    return PbrError(Diagnostic(message, path, line, col, source, hint))
+
+
+def load_task(path: str | Path) -> Task:
+    """Read and validate a task file (names against the domain are checked by :func:`check_task`)."""
+    path = str(path)
+    try:
+        source = Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise PbrError(Diagnostic("no such task file", path)) from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise PbrError(Diagnostic(f"cannot read task file: {e}", path)) from None
+    try:
+        raw = tomllib.loads(source)
+    except tomllib.TOMLDecodeError as e:
+        m = re.search(r"line (\d+), column (\d+)", str(e))
+        line, col = (int(m.group(1)), int(m.group(2))) if m else (None, None)
+        raise PbrError(Diagnostic(f"TOML syntax error: {str(e).split(' (at')[0]}", path, line, col, source)) from None
+    values: dict[str, Any] = {}
+    for key, value in raw.items():
+        name = _ALIASES.get(key, key)
+        if name not in _KEYS:
+            allowed = ", ".join(sorted(set(_KEYS) - {"lam"} | {"lambda"}))
+            raise _err(path, source, key, f"unknown key {key!r}", f"allowed keys: {allowed}")
+        want = _TYPES[name]
+        if isinstance(value, bool) or not isinstance(value, want):
+            kinds = " or ".join({"str": "a string", "int": "an integer", "float": "a number", "dict": "a table", "list": "a list"}[t.__name__] for t in want)
+            raise _err(path, source, key, f"{key!r} must be {kinds}, not {type(value).__name__} {value!r}")
+        if name in ("predicates", "actions"):
+            if not all(isinstance(v, str) for v in value):
+                raise _err(path, source, key, f"{key!r} must be a list of strings")
+            for v in value:
+                try:
+                    _split_call(v)
+                except ValueError:
+                    raise _err(path, source, key, f"{v!r} in {key!r} is not a name or a call like present(marker)") from None
+            value = tuple(value)
+        values[name] = value
+    if "env" not in values:
+        raise _err(path, source, None, "missing key 'env' (the domain id, e.g. env = \"karel-harvester\")")
+    if values.get("eval_scope", "all") not in ("all", "progress"):
+        raise _err(path, source, "eval_scope", "'eval_scope' must be \"all\" or \"progress\"")
+    for k in ("train_seeds", "eval_seeds", "max_candidates"):
+        if k in values and values[k] < 1:
+            raise _err(path, source, k, f"{k!r} must be at least 1")
+    values.setdefault("name", Path(path).stem)
+    return Task(path=path, **values)
+
+
+def check_task(task: Task, sig: Signature) -> None:
+    """Every predicate and action the task names must exist in the domain, with the right objects."""
+    source = Path(task.path).read_text(encoding="utf-8") if task.path and Path(task.path).exists() else ""
+    ground_p = sig.ground_predicates()
+    for spec in task.predicates or ():
+        name, args = _split_call(spec)
+        if not any(n == name and (args is None or a == args) for n, a in ground_p):
+            allowed = ", ".join(sorted({n for n, _ in ground_p}))
+            raise _err(task.path, source, "predicates", f"unknown predicate {spec!r} for {task.env}", f"allowed: {allowed}")
+    ground_s = sig.ground_skills()
+    for spec in task.actions or ():
+        name, args = _split_call(spec)
+        if name == "return" and not args:
+            continue
+        if not any(n == name and (args is None or a == args) for n, a in ground_s):
+            allowed = ", ".join(sorted({n for n, _ in ground_s} | {"return"}))
+            raise _err(task.path, source, "actions", f"unknown action {spec!r} for {task.env}", f"allowed: {allowed}")
+
+
+def with_overrides(task: Task, **changes: Any) -> Task:
+    return dataclasses.replace(task, **{k: v for k, v in changes.items() if v is not None})
