@@ -336,7 +336,12 @@ def cmd_synth(a: argparse.Namespace) -> int:
     from pbrlang.synth.task import check_task, load_task, with_overrides
 
     task = with_overrides(
-        load_task(a.task), time_budget_s=a.time_budget, max_candidates=a.max_candidates, eval_seeds=a.eval_seeds
+        load_task(a.task),
+        time_budget_s=a.time_budget,
+        max_candidates=a.max_candidates,
+        eval_seeds=a.eval_seeds,
+        lam=a.lam,
+        eval_scope=a.eval_scope,
     )
     domain = make_domain(task.env, {**task.env_args, **parse_env_args(a.env_arg)})
     check_task(task, domain.signature)
@@ -485,6 +490,8 @@ def build_parser() -> argparse.ArgumentParser:
     y.add_argument("--time-budget", type=float, metavar="S", help="search time budget in seconds (overrides the task)")
     y.add_argument("--max-candidates", type=int, metavar="N", help="candidate budget (overrides the task)")
     y.add_argument("--eval-seeds", type=int, metavar="N", help="evaluation seeds (overrides the task)")
+    y.add_argument("--lambda", dest="lam", type=float, metavar="L", help="structural-cost weight (overrides the task)")
+    y.add_argument("--eval-scope", choices=["all", "progress"], help="seeds EVAL ranks by (overrides the task)")
     y.add_argument("--env-arg", action="append", default=[], metavar="K=V")
     y.set_defaults(func=cmd_synth)
 

@@ -54,6 +54,7 @@ class SearchStats:
     steps: int = 0
     """Simulator steps (skill calls) over all executions."""
     pruned: int = 0
+    duplicates: int = 0
     queue_max: int = 0
     elapsed: float = 0.0
 
@@ -64,6 +65,8 @@ class Entry:
     hole: int | None
     reward: float
     seed_index: int
+    progress: int = 0
+    """Skill calls REDUCE executed on the entry's seed before it stopped."""
 
 
 @dataclass
@@ -88,13 +91,16 @@ class PBRProg:
         self.alpha = domain.abstraction()
         self.mask = config.predicate_mask
         self.queue: list = []
-        self._tiebreak = itertools.count()  # equal priority: first in, first out
+        self._tiebreak = itertools.count()
         self.best = sketch
         self.best_reward = float("-inf")
         self.i = 0
         self.started = False
         self.solved = False
         self.stats = SearchStats()
+        self.seen: set = set()
+        """Programs already queued: a program reached twice (e.g. by IF-ERASE from two
+        parents) has the same future, so it is searched once."""
 
     # -- execution -------------------------------------------------------------------
     def _reward(self, red: Reduced) -> float:
@@ -142,8 +148,15 @@ class PBRProg:
 
     # -- the queue ---------------------------------------------------------------------
     def push(self, entry: Entry) -> None:
+        key = (entry.program.body, entry.seed_index)
+        if key in self.seen:
+            self.stats.duplicates += 1
+            return
+        self.seen.add(key)
         priority = entry.reward - self.config.lam * cost(entry.program.body)
-        heapq.heappush(self.queue, (-priority, next(self._tiebreak), entry))
+        # Ties (common: rewards are sparse) go to the program that got further on its
+        # seed, then to the oldest entry; the paper leaves tie-breaking open.
+        heapq.heappush(self.queue, (-priority, -entry.progress, next(self._tiebreak), entry))
         self.stats.queue_max = max(self.stats.queue_max, len(self.queue))
 
     def expansions(self, program: Program, hole: int):
@@ -175,7 +188,7 @@ class PBRProg:
                 self.best = red.program
                 self.i += 1
                 continue
-            self.push(Entry(red.program, red.hole, self.evaluate(red.program, (self.i, r)), self.i))
+            self.push(Entry(red.program, red.hole, self.evaluate(red.program, (self.i, r)), self.i, red.steps))
             return
 
     # -- Algorithm 1 ----------------------------------------------------------------------
@@ -206,7 +219,7 @@ class PBRProg:
             if should_stop is not None and should_stop():
                 status = "interrupted"
                 break
-            _, _, entry = heapq.heappop(self.queue)
+            entry = heapq.heappop(self.queue)[-1]
             if entry.reward > self.best_reward:  # line 10
                 self.best, self.best_reward = entry.program, entry.reward
             if entry.hole is None:  # line 11: complete programs are not expanded
@@ -223,7 +236,9 @@ class PBRProg:
                     self.best_reward = max(self.best_reward, r)
                     self._advance()  # line 18, then lines 4-7 on the next seed
                     break
-                self.push(Entry(red.program, red.hole, self.evaluate(red.program, (entry.seed_index, r)), entry.seed_index))
+                self.push(
+                    Entry(red.program, red.hole, self.evaluate(red.program, (entry.seed_index, r)), entry.seed_index, red.steps)
+                )
             now = time.perf_counter()
             if progress is not None and now - last_report > 0.1:
                 last_report = now

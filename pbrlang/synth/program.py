@@ -264,7 +264,7 @@ def from_ast(prog: A.Program, sig: Signature) -> Program:
             elif isinstance(s, A.Return):
                 out.append(Act("return"))
             elif isinstance(s, A.Skip):
-                continue
+                out.append(Skip())
             elif isinstance(s, A.While):
                 out.append(While(cond_to_lit(s.cond, sig), conv(s.body)))
             elif isinstance(s, A.If):

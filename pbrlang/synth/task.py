@@ -180,7 +180,8 @@ def load_task(path: str | Path) -> Task:
             raise _err(path, source, key, f"unknown key {key!r}", f"allowed keys: {allowed}")
         want = _TYPES[name]
         if isinstance(value, bool) or not isinstance(value, want):
-            kinds = " or ".join({"str": "a string", "int": "an integer", "float": "a number", "dict": "a table", "list": "a list"}[t.__name__] for t in want)
+            names = {"str": "a string", "int": "an integer", "float": "a number", "dict": "a table", "list": "a list"}
+            kinds = "a number" if float in want else " or ".join(names[t.__name__] for t in want)
             raise _err(path, source, key, f"{key!r} must be {kinds}, not {type(value).__name__} {value!r}")
         if name in ("predicates", "actions"):
             if not all(isinstance(v, str) for v in value):

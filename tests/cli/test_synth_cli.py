@@ -1,0 +1,59 @@
+"""`pbrlang synth` as a user runs it: small budgets, in a subprocess."""
+
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from tests.cli.test_cli import assert_clean_error, pbr
+
+TASKS = Path(__file__).parents[2] / "tasks" / "karel"
+
+
+def test_synth_fourcorners_json_and_files(tmp_path):
+    r = pbr("synth", TASKS / "fourcorners.toml", "--out", tmp_path, "--json", "--eval-seeds", "50")
+    assert r.returncode == 0, r.stderr
+    rec = json.loads(r.stdout)
+    for key in ("task", "method", "seed", "wall_time_s", "candidates", "simulator_steps", "train_reward", "eval_reward", "program"):
+        assert key in rec
+    assert rec["status"] == "solved" and rec["eval_reward"] == 1.0
+    assert (tmp_path / "fourcorners.pbr").read_text().endswith(rec["program"])
+    assert json.loads((tmp_path / "fourcorners.json").read_text()) == rec
+
+
+def test_synth_annotate_and_sketch_flag(tmp_path):
+    sketch = tmp_path / "sk.pbr"
+    sketch.write_text("while (not present(marker)) { ??C1 } ??C2\n")
+    r = pbr("synth", TASKS / "fourcorners.toml", "--sketch", sketch, "--annotate", "--out", tmp_path, "--eval-seeds", "10")
+    assert r.returncode == 0, r.stderr
+    assert "@pre {" in r.stdout and "solved" in r.stdout
+    assert "@post {" in (tmp_path / "fourcorners.pbr").read_text()
+
+
+def test_synth_bad_inputs(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text('env = "karel-harvester"\nsketch = "while (not present(marker)) { ??C1 } ??C2"\nlamda = 1\n')
+    assert_clean_error(pbr("synth", bad), "bad.toml:3:1", "unknown key 'lamda'")
+    assert_clean_error(pbr("synth", TASKS / "fourcorners.toml", "--sketch", "while (x()) { ??C }"), "bad sketch")
+    assert_clean_error(pbr("synth", TASKS / "fourcorners.toml", "--sketch", "??S"), "??S")
+    nosketch = tmp_path / "ns.toml"
+    nosketch.write_text('env = "karel-harvester"\n')
+    assert_clean_error(pbr("synth", nosketch), "no loop sketch")
+
+
+def test_synth_sigterm_writes_best_so_far(tmp_path):
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "pbrlang", "synth", str(TASKS / "cleanhouse.toml"), "--out", str(tmp_path),
+         "--time-budget", "120", "--eval-seeds", "5", "--json"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    time.sleep(4)
+    proc.send_signal(signal.SIGTERM)
+    out, errs = proc.communicate(timeout=60)
+    assert proc.returncode == 128 + signal.SIGTERM, errs
+    rec = json.loads((tmp_path / "cleanhouse.json").read_text())
+    assert rec["status"] == "interrupted" and rec == json.loads(out)
+    assert (tmp_path / "cleanhouse.pbr").exists()
+    assert not list(tmp_path.glob(".*.tmp"))

@@ -1,0 +1,63 @@
+"""Algorithm 1 (PBR_Prog): the paper's FourCorners walk-through, budgets, determinism."""
+
+from pathlib import Path
+
+from pbrlang.domains.base import make
+from pbrlang.lang.parser import parse
+from pbrlang.synth import driver
+from pbrlang.synth.complete import PBRProg
+from pbrlang.synth.program import finalize, to_ast
+from pbrlang.synth.task import Task
+
+PAPER = Path(__file__).parents[1] / "data" / "paper"
+SKETCH = "while (not present(marker)) { ??C1 } ??C2"  # eq. 8
+
+
+def fourcorners(**kw):
+    return Task(env="karel-fourcorners", sketch=SKETCH, name="fourcorners", **kw)
+
+
+def search(task, seed=0):
+    domain = make(task.env)
+    return domain, PBRProg(domain, driver.sketch_program(task.sketch, domain), driver.configure(task, domain, seed))
+
+
+def test_walkthrough_finds_fig15_and_fig26():
+    """Examples 1-4 (Figs. 10-15): from eq. 8 PBR_Prog finds the program of Fig. 15."""
+    domain, s = search(fourcorners())
+    res = s.run(time_budget=60)
+    assert res.status == "solved" and res.train_reward == 1.0 and res.seeds_solved == 5
+    found = to_ast(res.program, domain.signature, annotations=False)
+    assert found == parse((PAPER / "fig15_fourcorners_merged.pbr").read_text())  # ??C2 never reached
+    final = to_ast(finalize(res.program.body), domain.signature, annotations=False)
+    assert final == parse((PAPER / "fig26_fourcorners.pbr").read_text())
+    # the merged conditional carries the annotations the rules inferred (Figs. 12-14)
+    loop = res.program.body[0]
+    branch, move = loop.body
+    put, turn = branch.then
+    assert put.name == "put" and not put.pre.holds(0b0001)  # put only where the front is blocked
+    assert move.pre is not None and move.post is not None
+
+
+def test_same_seed_same_program_and_numbers():
+    a = driver.synthesize(fourcorners(time_budget_s=30, eval_seeds=20), make("karel-fourcorners"), SKETCH, seed=3)
+    b = driver.synthesize(fourcorners(time_budget_s=30, eval_seeds=20), make("karel-fourcorners"), SKETCH, seed=3)
+    assert a.program_text == b.program_text and a.annotated_text == b.annotated_text
+    for key in ("candidates", "simulator_steps", "train_reward", "eval_reward", "seeds_solved"):
+        assert a.record[key] == b.record[key]
+
+
+def test_candidate_budget_stops_with_the_best_so_far():
+    domain, s = search(Task(env="karel-harvester", sketch="while (frontIsClear()) { ??C1 } ??C2", name="h"))
+    res = s.run(max_candidates=40)
+    assert res.status == "budget" and s.stats.candidates >= 40 and s.stats.candidates < 40 + 8
+    # resuming continues the same queue
+    before = s.stats.candidates
+    s.run(max_candidates=20)
+    assert s.stats.candidates >= before + 20
+
+
+def test_nontermination_penalty_ranks_looping_programs_lower():
+    domain, s = search(fourcorners(nontermination_penalty=0.5))
+    loop = driver.sketch_program("while (not present(marker)) { turnLeft(); }", domain)
+    assert s.evaluate(s.reduce(loop, 0).program) == -0.5
