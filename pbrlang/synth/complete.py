@@ -115,24 +115,35 @@ class PBRProg:
         self.stats.steps += red.steps
         return red
 
-    def plain(self, program: Program, seed_index: int) -> Reduced:
+    def plain(self, program: Program, seed_index: int, transparent: bool = False) -> Reduced:
         seed = self.config.train_seeds[seed_index]
         red = run_plain(
             program, self.domain.reset(seed), self.skills, self.alpha, self.mask,
-            self.budget.horizon, self.budget.fuel, transparent=True,
+            self.budget.horizon, self.budget.fuel, transparent,
         )
         self.stats.steps += red.steps
         self.stats.evaluations += 1
         return red
 
+    def seed_reward(self, program: Program, seed_index: int) -> float:
+        """A partial program's reward on one training seed (see :meth:`evaluate`)."""
+        red = self.plain(program, seed_index)
+        r = self._reward(red)
+        if red.hole is not None and find_pending_options(program.body, red.hole):
+            r = max(r, self._reward(self.plain(program, seed_index, transparent=True)))
+        return r
+
     def evaluate(self, program: Program, known: tuple[int, float] | None = None) -> float:
         """EVAL: the program's mean reward over all N training seeds.
 
-        A conditional ACTION-LAZYBRANCH has just added is scored as if absent: its
-        body is undetermined, and IF-ERASE can always turn it back into exactly that
-        program, so the reward without it is what the program can already achieve.
-        (Stopping at its hole instead ranks every new conditional below its parent
-        on the other seeds, and the search drowns in the parent's siblings.)
+        A run stops at the first hole it reaches, with the reward collected so far.
+        When that hole is the body of a conditional ACTION-LAZYBRANCH has just added,
+        the seed scores the better of that and the run *without* the conditional:
+        its body is still undetermined, and IF-ERASE can always turn it back into
+        exactly that program.  (Scoring only the stop ranks every new conditional
+        below its parent wherever the parent already earned reward, and the search
+        drowns in the parent's siblings; scoring only the erased run charges it the
+        non-termination penalty of a loop that has no exit yet.)
         """
         n = len(self.config.train_seeds) if self.config.eval_scope == "all" else min(len(self.config.train_seeds), known[0] + 1 if known else 1)
         total = 0.0
@@ -140,10 +151,11 @@ class PBRProg:
             if known is not None and k == known[0]:
                 total += known[1]
             else:
-                total += self._reward(self.plain(program, k))
+                total += self.seed_reward(program, k)
         return total / n
 
     def per_seed(self, program: Program) -> list[float]:
+        """Literal rewards per training seed (what "solves seed k" is judged by)."""
         return [self._reward(self.plain(program, k)) for k in range(len(self.config.train_seeds))]
 
     # -- the queue ---------------------------------------------------------------------

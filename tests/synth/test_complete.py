@@ -59,5 +59,5 @@ def test_candidate_budget_stops_with_the_best_so_far():
 
 def test_nontermination_penalty_ranks_looping_programs_lower():
     domain, s = search(fourcorners(nontermination_penalty=0.5))
-    loop = driver.sketch_program("while (not present(marker)) { turnLeft(); }", domain)
+    loop = driver.sketch_program("while (not present(marker)) { pickUp(marker); }", domain)  # a no-op, forever
     assert s.evaluate(s.reduce(loop, 0).program) == -0.5
