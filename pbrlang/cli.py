@@ -13,13 +13,13 @@ import os
 import sys
 import time
 from pathlib import Path
-from typing import Any, Callable, Iterator
+from typing import Any, Iterator
 
 from rich.console import Console
 from rich.table import Table
 
 from pbrlang import __version__
-from pbrlang.lang.errors import Diagnostic, PbrError
+from pbrlang.lang.errors import PbrError
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE = 0, 1, 2
 
@@ -385,7 +385,7 @@ def cmd_synth(a: argparse.Namespace) -> int:
         out.print(s.annotated_text if a.annotate else s.program_text, markup=False, end="")
         r = s.record
         out.print(
-            f"[bold]{r['status']}[/bold]: train reward {r['train_reward']:.4f} ({r['seeds_solved']}/{task.train_seeds} seeds), "
+            f"[bold]{r['status']}[/bold]: train reward {r['train_reward']:.4f} ({r['seeds_solved']}/{len(r['train_seeds'])} seeds), "
             f"eval reward {r['eval_reward']:.4f} over {task.eval_seeds} seeds, success {r['eval_success_rate']:.1%}; "
             f"{r['candidates']:,} candidates, {r['simulator_steps']:,} steps, {r['wall_time_s']:.2f} s"
         )

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 from pbrlang.domains.base import Domain
-from pbrlang.runtime.outcome import Budget, Status
+from pbrlang.runtime.outcome import Budget
 from pbrlang.synth.program import Act, Hole, Program, Skip, cost, find_pending_options, replace_hole
 from pbrlang.synth.rules import Reduced, reduce, run_plain
 
@@ -37,6 +37,9 @@ class SearchConfig:
     predicate_mask: int
     """Bits of alpha(sigma) (ground predicates) the abstraction and conditions use."""
     train_seeds: tuple[int, ...]
+    validation_seeds: tuple[int, ...] = ()
+    """Checked once all training seeds pass; the first that fails joins the training
+    seeds and the search goes on (an extension: the paper stops at N seeds)."""
     threshold: float = 1.0
     lam: float = 0.04
     penalty: float = 0.1
@@ -90,6 +93,8 @@ class PBRProg:
         self.skills = {name: domain.skill(name) for name, _ in config.actions if name != "return"}
         self.alpha = domain.abstraction()
         self.mask = config.predicate_mask
+        self.seeds: list[int] = list(config.train_seeds)
+        self.validation = list(config.validation_seeds)
         self.queue: list = []
         self._tiebreak = itertools.count()
         self.best = sketch
@@ -110,13 +115,13 @@ class PBRProg:
         return r
 
     def reduce(self, program: Program, seed_index: int) -> Reduced:
-        seed = self.config.train_seeds[seed_index]
+        seed = self.seeds[seed_index]
         red = reduce(program, self.domain.reset(seed), self.skills, self.alpha, self.mask, self.budget.horizon, self.budget.fuel)
         self.stats.steps += red.steps
         return red
 
     def plain(self, program: Program, seed_index: int, transparent: bool = False) -> Reduced:
-        seed = self.config.train_seeds[seed_index]
+        seed = self.seeds[seed_index]
         red = run_plain(
             program, self.domain.reset(seed), self.skills, self.alpha, self.mask,
             self.budget.horizon, self.budget.fuel, transparent,
@@ -145,7 +150,7 @@ class PBRProg:
         drowns in the parent's siblings; scoring only the erased run charges it the
         non-termination penalty of a loop that has no exit yet.)
         """
-        n = len(self.config.train_seeds) if self.config.eval_scope == "all" else min(len(self.config.train_seeds), known[0] + 1 if known else 1)
+        n = len(self.seeds) if self.config.eval_scope == "all" else min(len(self.seeds), known[0] + 1 if known else 1)
         total = 0.0
         for k in range(n):
             if known is not None and k == known[0]:
@@ -156,7 +161,7 @@ class PBRProg:
 
     def per_seed(self, program: Program) -> list[float]:
         """Literal rewards per training seed (what "solves seed k" is judged by)."""
-        return [self._reward(self.plain(program, k)) for k in range(len(self.config.train_seeds))]
+        return [self._reward(self.plain(program, k)) for k in range(len(self.seeds))]
 
     # -- the queue ---------------------------------------------------------------------
     def push(self, entry: Entry) -> None:
@@ -182,15 +187,20 @@ class PBRProg:
 
     def _advance(self) -> None:
         """Lines 4-7: REDUCE the best program on seed i; move on while it already solves it."""
-        n = len(self.config.train_seeds)
+        n = len(self.seeds)
         while True:
             if self.i >= n:
                 rewards = self.per_seed(self.best)
                 failing = [k for k, r in enumerate(rewards) if r < self.config.threshold - 1e-9]
                 if not failing:
-                    self.solved = True
-                    self.best_reward = sum(rewards) / n
-                    return
+                    counterexample = self._counterexample()
+                    if counterexample is None:
+                        self.solved = True
+                        self.best_reward = sum(rewards) / n
+                        return
+                    self.seeds.append(counterexample)
+                    n += 1
+                    failing = [n - 1]
                 self.i = failing[0]
             red = self.reduce(self.best, self.i)
             if red.program is None:
@@ -202,6 +212,21 @@ class PBRProg:
                 continue
             self.push(Entry(red.program, red.hole, self.evaluate(red.program, (self.i, r)), self.i, red.steps))
             return
+
+    def plain_seed(self, seed: int) -> Reduced:
+        """The best program's plain run from ``seed`` (any seed, not only a training one)."""
+        red = run_plain(self.best, self.domain.reset(seed), self.skills, self.alpha, self.mask,
+                        self.budget.horizon, self.budget.fuel)
+        self.stats.steps += red.steps
+        return red
+
+    def _counterexample(self) -> int | None:
+        """The first validation seed the best program does not solve (removed from the pool)."""
+        while self.validation:
+            seed = self.validation.pop(0)
+            if self._reward(self.plain_seed(seed)) < self.config.threshold - 1e-9:
+                return seed
+        return None
 
     # -- Algorithm 1 ----------------------------------------------------------------------
     def run(
@@ -260,4 +285,4 @@ class PBRProg:
         self.stats.elapsed += time.perf_counter() - start
         if progress is not None:
             progress(self)
-        return ProgResult(status, self.best, self.best_reward, min(self.i, len(self.config.train_seeds)), self.stats)
+        return ProgResult(status, self.best, self.best_reward, min(self.i, len(self.seeds)), self.stats)

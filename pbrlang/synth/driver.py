@@ -33,6 +33,11 @@ def train_seeds(task: Task, seed: int) -> tuple[int, ...]:
     return tuple(TRAIN_SEED_BASE + seed * task.train_seeds + k for k in range(task.train_seeds))
 
 
+def validation_seeds(task: Task, seed: int) -> tuple[int, ...]:
+    base = TRAIN_SEED_BASE + 500_000 + seed * task.validation_seeds
+    return tuple(range(base, base + task.validation_seeds))
+
+
 def sketch_program(text: str, domain: Domain, file: str = "<sketch>") -> Program:
     return from_ast(parse(text, file), domain.signature)
 
@@ -55,6 +60,7 @@ def configure(task: Task, domain: Domain, seed: int) -> SearchConfig:
         actions=task.ground_actions(sig),
         predicate_mask=task.predicate_mask(sig),
         train_seeds=train_seeds(task, seed),
+        validation_seeds=validation_seeds(task, seed),
         threshold=task.threshold,
         lam=task.lam,
         penalty=task.nontermination_penalty,
@@ -100,7 +106,8 @@ def synthesize(
         "evaluations": result.stats.evaluations,
         "pruned": result.stats.pruned,
         "simulator_steps": result.stats.steps + ev.total_steps,
-        "train_seeds": list(search.config.train_seeds),
+        "train_seeds": list(search.seeds),
+        "validation_seeds": task.validation_seeds,
         "seeds_solved": result.seeds_solved,
         "train_reward": result.train_reward,
         "eval_seeds": task.eval_seeds,

@@ -54,6 +54,9 @@ class Task:
     """Reward threshold xi: a program reaching it on a seed solves that seed."""
     train_seeds: int = 5
     """N: the number of training seeds (the paper uses 5)."""
+    validation_seeds: int = 0
+    """Extra seeds checked once the N training seeds pass; the first one that fails
+    joins the training seeds and the search continues (0: the paper's setting)."""
     eval_seeds: int = 1000
     """Seeds 0..eval_seeds-1 on which the final program is evaluated."""
     lam: float = 0.04
@@ -134,6 +137,7 @@ _TYPES: dict[str, tuple[type, ...]] = {
     "threshold": (int, float),
     "train_seeds": (int,),
     "eval_seeds": (int,),
+    "validation_seeds": (int,),
     "lam": (int, float),
     "eval_scope": (str,),
     "time_budget_s": (int, float),

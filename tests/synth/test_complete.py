@@ -61,3 +61,13 @@ def test_nontermination_penalty_ranks_looping_programs_lower():
     domain, s = search(fourcorners(nontermination_penalty=0.5))
     loop = driver.sketch_program("while (not present(marker)) { pickUp(marker); }", domain)  # a no-op, forever
     assert s.evaluate(s.reduce(loop, 0).program) == -0.5
+
+
+def test_validation_seeds_supply_counterexamples():
+    task = Task(env="karel-stairclimber", sketch="??C1", name="s", validation_seeds=5)
+    domain, s = search(task)
+    s.best = driver.sketch_program("turnLeft(); move(); turnRight(); move();", domain)
+    solved = {seed for seed in s.validation if s._reward(s.plain_seed(seed)) >= 1.0}
+    expected = next(seed for seed in list(s.validation) if seed not in solved)
+    assert s._counterexample() == expected
+    assert expected not in s.validation  # each validation seed is used once
