@@ -69,7 +69,11 @@ def action_lazybranch(c: Act, bits: int, hole_id: int) -> If | None:
 
 def compound_hoare_widen(pre: Conjunction | None, post: Conjunction | None, before: Conjunction, after: Conjunction):
     """COMPOUND-HOARE (first execution) / COMPOUND-WIDEN (later ones) for a compound statement."""
-    return (before if pre is None else pre.join(before), after if post is None else post.join(after))
+    if pre is not None and not pre.holds(before.value):
+        pre = pre.join(before)
+    if post is not None and not post.holds(after.value):
+        post = post.join(after)
+    return (before if pre is None else pre, after if post is None else post)
 
 
 # ----- conditional rules (Fig. 13) ------------------------------------------------------
@@ -135,7 +139,7 @@ def while_synth_prunes(cond_holds_after_body: bool) -> bool:
 
 
 class Reducer:
-    """One execution of REDUCE (or of the plain semantics, ``synthesize=False``) on a world."""
+    """One execution of REDUCE on a world: runs the program and rewrites it by the rules."""
 
     def __init__(
         self,
@@ -146,8 +150,6 @@ class Reducer:
         horizon: int,
         fuel: int,
         next_hole: int = 0,
-        synthesize: bool = True,
-        transparent: bool = False,
     ):
         self.world = world
         self.skills = skills
@@ -156,17 +158,16 @@ class Reducer:
         self.horizon = horizon
         self.fuel = fuel
         self.next_hole = next_hole
-        self.synthesize = synthesize
-        self.transparent = transparent
         self.steps = 0
         self.iterations = 0
         self.reward = 0.0
-        self.bits = alpha(world) & mask
+        self.bits = alpha(world)  # all predicates: sketch conditions may use any
         self.hole: int | None = None
         self.status: Status | None = None
 
     def state(self) -> Conjunction:
-        return Conjunction(self.mask, self.bits)
+        """alpha(sigma) over the task's predicates."""
+        return Conjunction(self.mask, self.bits & self.mask)
 
     def holds(self, lit: Lit) -> bool:
         return bool(self.bits >> lit[0] & 1) == lit[1]
@@ -174,15 +175,14 @@ class Reducer:
     # -- actions ----------------------------------------------------------------------
     def action(self, c: Act) -> tuple[object, int]:
         bits = self.bits
-        if self.synthesize:
-            branch = action_lazybranch(c, bits, self.next_hole)
-            if branch is not None:
-                self.next_hole += 1
-                self.hole = branch.then[0].id
-                return branch, STOP
+        branch = action_lazybranch(c, bits, self.next_hole)
+        if branch is not None:
+            self.next_hole += 1
+            self.hole = branch.then[0].id
+            return branch, STOP
         if c.name == "return":
             self.status = Status.RETURNED
-            if self.synthesize and c.pre is None:
+            if c.pre is None:
                 c = Act(c.name, c.args, self.state(), None)
             return c, END
         if self.steps >= self.horizon:
@@ -191,13 +191,12 @@ class Reducer:
         world = self.world
         self.reward += self.skills[c.name](world, *c.args)
         self.steps += 1
-        after_bits = self.alpha(world) & self.mask
+        after_bits = self.alpha(world)
         self.bits = after_bits
-        if self.synthesize:
-            if c.pre is None:
-                c = action_hoare(c, Conjunction(self.mask, bits), Conjunction(self.mask, after_bits))
-            elif not action_monitor(c, after_bits):
-                c = action_widen(c, Conjunction(self.mask, after_bits))
+        if c.pre is None:
+            c = action_hoare(c, Conjunction(self.mask, bits & self.mask), self.state())
+        elif not action_monitor(c, after_bits):
+            c = action_widen(c, self.state())
         if world.done:
             self.status = Status.TERMINATED
             return c, END
@@ -205,40 +204,47 @@ class Reducer:
 
     # -- sequences (COMP1 / COMP2) -------------------------------------------------------
     def seq(self, stmts: tuple) -> tuple[tuple, int]:
-        out = list(stmts)
+        cur = stmts  # the statements; copied to a list on the first change
+        copied = False
         i = 0
-        while i < len(out):
-            s = out[i]
+        while i < len(cur):
+            s = cur[i]
             t = type(s)
             if t is Act:
                 new, sig = self.action(s)
                 if sig == STOP and type(new) is If:  # ACTION-LAZYBRANCH: the if goes before c
+                    out = list(cur)
                     out.insert(i, new)
                     return tuple(out), STOP
-                out[i] = new
             elif t is If:
                 if s.pending:
-                    sig, i = self.pending_if(out, i)
+                    if not copied:
+                        cur, copied = list(cur), True
+                    sig, i = self.pending_if(cur, i)
                     if sig == OK:
                         continue
-                    return tuple(out), sig
+                    return tuple(cur), sig
                 new, sig = self.if_(s)
-                out[i] = new
             elif t is While:
                 new, sig = self.while_(s)
-                out[i] = new
             elif t is Hole:
                 self.hole = s.id
-                return tuple(out), STOP
+                return tuple(cur), STOP
             else:  # Skip: a completed block
-                if i == len(out) - 1:
-                    return tuple(out), SKIP
-                del out[i]
+                if i == len(cur) - 1:
+                    return tuple(cur), SKIP
+                if not copied:
+                    cur, copied = list(cur), True
+                del cur[i]
                 continue
+            if new is not s:
+                if not copied:
+                    cur, copied = list(cur), True
+                cur[i] = new
             if sig != OK:  # COMP1: S1 stopped (hole, end, prune); S2 is not run
-                return tuple(out), sig
+                return tuple(cur), sig
             i += 1  # COMP2: go on with S2
-        return tuple(out), OK
+        return (tuple(cur) if copied else cur), OK
 
     # -- conditionals ----------------------------------------------------------------------
     def if_(self, s: If) -> tuple[If, int]:
@@ -249,8 +255,10 @@ class Reducer:
         else:  # IF-F
             orelse, sig = self.seq(s.orelse)
             new = If(s.cond, s.then, orelse, False, (), s.pre, s.post)
-        if sig == OK and self.synthesize:
-            pre, post = compound_hoare_widen(s.pre, s.post, Conjunction(self.mask, before), self.state())
+        if sig == OK:
+            pre, post = compound_hoare_widen(s.pre, s.post, Conjunction(self.mask, before & self.mask), self.state())
+            if new.then is s.then and new.orelse is s.orelse and pre is s.pre and post is s.post:
+                return s, sig
             new = If(new.cond, new.then, new.orelse, False, (), pre, post)
         return new, sig
 
@@ -260,27 +268,25 @@ class Reducer:
         Rewrites ``out`` in place and returns (signal, index to continue at).
         """
         s: If = out[i]
-        if not self.holds(s.cond) or (self.transparent and s.options):
+        if not self.holds(s.cond):
             return OK, i + 1  # IF-F on an if without else: S2 runs next
         rest = tuple(out[i + 1 :])
-        if self.synthesize and if_erase_applies(s, rest):
+        if if_erase_applies(s, rest):
             c2 = rest[0]
             before = self.state()
             _, sig = self.action(Act(c2.name, c2.args))
-            out[i : i + 2] = [if_erase(s.then[0], c2, before, Conjunction(self.mask, self.bits))]
+            out[i : i + 2] = [if_erase(s.then[0], c2, before, self.state())]
             if sig != OK:
                 return sig, i
             return OK, i + 1
         then, sig = self.seq(s.then)
-        if sig == SKIP and self.synthesize:
+        if sig == SKIP:
             merged = if_merge(s.cond, then, rest)
             if merged is None:  # IF-MERGE-FAIL
                 return PRUNE, i
             out[i:] = merged  # IF-MERGE: S1 and the merge action ran; S2'' is next
             return OK, i + 2
         out[i] = If(s.cond, then, s.orelse, True, s.options if then == s.then else (), s.pre, s.post)
-        if sig == SKIP:  # plain semantics: a completed body is just a body
-            return OK, i + 1
         return sig, i
 
     # -- loops -------------------------------------------------------------------------------
@@ -295,13 +301,14 @@ class Reducer:
             body, sig = self.seq(body)
             if sig == SKIP:
                 body = body[:-1]
-                if self.synthesize and while_synth_prunes(self.holds(s.cond)):  # WHILE-SYNTH
+                if while_synth_prunes(self.holds(s.cond)):  # WHILE-SYNTH
                     return While(s.cond, body, s.pre, s.post), PRUNE
             elif sig != OK:  # WHILE-SKETCH1 / WHILE-SKETCH2: the body became a new sketch
                 return While(s.cond, body, s.pre, s.post), sig
         pre, post = s.pre, s.post
-        if self.synthesize:
-            pre, post = compound_hoare_widen(pre, post, Conjunction(self.mask, before), self.state())
+        pre, post = compound_hoare_widen(pre, post, Conjunction(self.mask, before & self.mask), self.state())
+        if body is s.body and pre is s.pre and post is s.post:
+            return s, OK
         return While(s.cond, body, pre, post), OK
 
 
@@ -320,22 +327,75 @@ class Reduced:
         return self.hole is not None
 
 
-def _run(program: Program, world, skills, alpha, mask, horizon, fuel, synthesize, transparent=False) -> Reduced:
-    r = Reducer(world, skills, alpha, mask, horizon, fuel, program.next_hole, synthesize, transparent)
+def reduce(program: Program, world, skills, alpha, mask, horizon, fuel) -> Reduced:
+    """REDUCE(sigma, epsilon): execute ``program`` from ``world``, applying the rules."""
+    r = Reducer(world, skills, alpha, mask, horizon, fuel, program.next_hole)
     body, sig = r.seq(program.body)
     if sig == PRUNE:
         return Reduced(None, None, None, r.reward, r.steps, world)
     if sig == SKIP:
-        body = body[:-1] if synthesize else body
+        body = body[:-1]
         sig = OK
     status = Status.HOLE if sig == STOP else (r.status if sig == END else Status.FINISHED)
-    new = Program(body, r.next_hole) if synthesize else program
+    new = Program(body, r.next_hole)
     return Reduced(new, status, r.hole if sig == STOP else None, r.reward, r.steps, world)
 
 
-def reduce(program: Program, world, skills, alpha, mask, horizon, fuel) -> Reduced:
-    """REDUCE(sigma, epsilon): execute ``program`` from ``world``, applying the rules."""
-    return _run(program, world, skills, alpha, mask, horizon, fuel, True)
+class _Halt(Exception):
+    def __init__(self, status: Status, hole: int | None = None):
+        self.status, self.hole = status, hole
+
+
+class _Plain:
+    """The plain semantics, fast: no rewriting, alpha(sigma) computed only when a condition needs it."""
+
+    __slots__ = ("world", "skills", "alpha", "horizon", "fuel", "transparent", "steps", "iterations", "reward", "bits")
+
+    def __init__(self, world, skills, alpha, horizon, fuel, transparent):
+        self.world, self.skills, self.alpha = world, skills, alpha
+        self.horizon, self.fuel, self.transparent = horizon, fuel, transparent
+        self.steps = self.iterations = 0
+        self.reward = 0.0
+        self.bits = None
+
+    def holds(self, lit: Lit) -> bool:
+        bits = self.bits
+        if bits is None:
+            bits = self.bits = self.alpha(self.world)
+        return bool(bits >> lit[0] & 1) == lit[1]
+
+    def seq(self, stmts: tuple) -> None:
+        for s in stmts:
+            t = type(s)
+            if t is Act:
+                if s.name == "return":
+                    raise _Halt(Status.RETURNED)
+                if self.steps >= self.horizon:
+                    raise _Halt(Status.HORIZON)
+                world = self.world
+                self.reward += self.skills[s.name](world, *s.args)
+                self.steps += 1
+                self.bits = None
+                if world.done:
+                    raise _Halt(Status.TERMINATED)
+            elif t is While:
+                cond, body = s.cond, s.body
+                while self.holds(cond):
+                    if self.iterations >= self.fuel:
+                        raise _Halt(Status.FUEL)
+                    self.iterations += 1
+                    self.seq(body)
+            elif t is If:
+                if s.pending:
+                    if self.holds(s.cond) and not (self.transparent and s.options):
+                        self.seq(s.then)
+                else:
+                    self.seq(s.then if self.holds(s.cond) else s.orelse)
+            elif t is Hole:
+                raise _Halt(Status.HOLE, s.id)
+            # Skip: nothing to do
+
+
 
 
 def run_plain(program: Program, world, skills, alpha, mask, horizon, fuel, transparent: bool = False) -> Reduced:
@@ -344,4 +404,10 @@ def run_plain(program: Program, world, skills, alpha, mask, horizon, fuel, trans
     ``transparent`` runs a conditional that ACTION-LAZYBRANCH has just added (its body
     still the first hole) as if it were not there: what EVAL scores it by (see complete.py).
     """
-    return _run(program, world, skills, alpha, mask, horizon, fuel, False, transparent)
+    r = _Plain(world, skills, alpha, horizon, fuel, transparent)
+    try:
+        r.seq(program.body)
+        status, hole = Status.FINISHED, None
+    except _Halt as h:
+        status, hole = h.status, h.hole
+    return Reduced(program, status, hole, r.reward, r.steps, world)
