@@ -379,8 +379,14 @@ class _Plain:
                 if world.done:
                     raise _Halt(Status.TERMINATED)
             elif t is While:
-                cond, body = s.cond, s.body
-                while self.holds(cond):
+                index, positive = s.cond
+                body = s.body
+                while True:
+                    bits = self.bits
+                    if bits is None:
+                        bits = self.bits = self.alpha(self.world)
+                    if bool(bits >> index & 1) != positive:
+                        break
                     if self.iterations >= self.fuel:
                         raise _Halt(Status.FUEL)
                     self.iterations += 1
@@ -394,8 +400,6 @@ class _Plain:
             elif t is Hole:
                 raise _Halt(Status.HOLE, s.id)
             # Skip: nothing to do
-
-
 
 
 def run_plain(program: Program, world, skills, alpha, mask, horizon, fuel, transparent: bool = False) -> Reduced:
