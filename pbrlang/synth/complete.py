@@ -58,6 +58,8 @@ class SearchStats:
     """Simulator steps (skill calls) over all executions."""
     pruned: int = 0
     duplicates: int = 0
+    dead: int = 0
+    """Complete programs that missed the threshold on their seed (not queued)."""
     queue_max: int = 0
     elapsed: float = 0.0
 
@@ -273,6 +275,11 @@ class PBRProg:
                     self.best_reward = max(self.best_reward, r)
                     self._advance()  # line 18, then lines 4-7 on the next seed
                     break
+                if not red.partial:
+                    # Complete but short of xi on its seed: line 11 would never expand it, so
+                    # it is not queued (or EVALed); only "best so far" could have used it.
+                    self.stats.dead += 1
+                    continue
                 self.push(
                     Entry(red.program, red.hole, self.evaluate(red.program, (entry.seed_index, r)), entry.seed_index, red.steps)
                 )
