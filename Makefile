@@ -21,6 +21,7 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/interpreter_speed.py
+	$(BIN)/python benchmarks/sket_prog.py --trials 5
 
 fmt: $(STAMP)
 	$(BIN)/pbrlang fmt programs
