@@ -19,6 +19,7 @@ from rich.console import Console
 from rich.table import Table
 
 from pbrlang import __version__
+from pbrlang.fileio import write_atomic
 from pbrlang.lang.errors import PbrError
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE = 0, 1, 2
@@ -129,21 +130,6 @@ def _pbr_files(paths: list[str]) -> Iterator[Path]:
             yield path
         else:
             raise UsageError(f"{p}: no such file or directory")
-
-
-def write_atomic(path: Path, text: str) -> None:
-    """Replace ``path`` with ``text`` so a crash leaves either the old or the new file."""
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        tmp.write_text(text, encoding="utf-8")
-        try:
-            os.chmod(tmp, path.stat().st_mode & 0o7777)
-        except FileNotFoundError:
-            pass
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
 
 
 # ----- commands -------------------------------------------------------------------

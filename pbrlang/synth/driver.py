@@ -9,13 +9,13 @@ leaves the previous files or the new ones, never half of either.
 from __future__ import annotations
 
 import json
-import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
 from pbrlang.domains.base import Domain
+from pbrlang.fileio import write_atomic
 from pbrlang.lang.parser import parse
 from pbrlang.lang.printer import print_program
 from pbrlang.runtime.evaluate import SerialEvaluator
@@ -118,17 +118,6 @@ def synthesize(
         "program": text,
     }
     return Synthesis(task, seed, result, text, annotated, record)
-
-
-def write_atomic(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
 
 
 def write_outputs(s: Synthesis, out_dir: Path, annotate: bool) -> tuple[Path, Path]:
