@@ -166,12 +166,14 @@ class PBRProg:
         return [self._reward(self.plain(program, k)) for k in range(len(self.seeds))]
 
     # -- the queue ---------------------------------------------------------------------
-    def push(self, entry: Entry) -> None:
-        key = (entry.program.body, entry.seed_index)
+    def push(self, red: Reduced, seed_index: int, reward: float) -> None:
+        """Queue REDUCE's program with its EVAL (computed only for a program not seen before)."""
+        key = (red.program.body, seed_index)
         if key in self.seen:
             self.stats.duplicates += 1
             return
         self.seen.add(key)
+        entry = Entry(red.program, red.hole, self.evaluate(red.program, (seed_index, reward)), seed_index, red.steps)
         priority = entry.reward - self.config.lam * cost(entry.program.body)
         # Ties (common: rewards are sparse) go to the program that got further on its
         # seed, then to the oldest entry; the paper leaves tie-breaking open.
@@ -212,7 +214,7 @@ class PBRProg:
                 self.best = red.program
                 self.i += 1
                 continue
-            self.push(Entry(red.program, red.hole, self.evaluate(red.program, (self.i, r)), self.i, red.steps))
+            self.push(red, self.i, r)
             return
 
     def plain_seed(self, seed: int) -> Reduced:
@@ -280,9 +282,7 @@ class PBRProg:
                     # it is not queued (or EVALed); only "best so far" could have used it.
                     self.stats.dead += 1
                     continue
-                self.push(
-                    Entry(red.program, red.hole, self.evaluate(red.program, (entry.seed_index, r)), entry.seed_index, red.steps)
-                )
+                self.push(red, entry.seed_index, r)
             now = time.perf_counter()
             if progress is not None and now - last_report > 0.1:
                 last_report = now
