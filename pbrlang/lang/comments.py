@@ -27,9 +27,11 @@ def _pos(tok: Token) -> tuple[int, int]:
 
 
 def attach_comments(items: list, comments: list[Token]) -> tuple[list, tuple[str, ...]]:
-    """Return ``items`` with comments attached, and the comments left after the last one."""
-    if not comments:
-        return items, ()
+    """Return ``items`` with comments attached, and the comments left after the last one.
+
+    A blank line in the source between two statements (or between a comment and
+    what follows it) is kept as an empty string among the leading comments.
+    """
     comments = sorted(comments, key=_pos)
     out, rest = _attach_seq(list(items), comments)
     return out, tuple(str(c) for c in rest)
@@ -39,6 +41,7 @@ def _attach_seq(nodes: list, comments: list[Token]) -> tuple[list, list[Token]]:
     out: list = []
     pending: list[Token] = []  # comments before the next node, or not attachable (decls)
     i = 0
+    prev_end: int | None = None  # last line of the previous node; None at the start of a block
     for node in nodes:
         if node.span is None:
             out.append(node)
@@ -58,15 +61,17 @@ def _attach_seq(nodes: list, comments: list[Token]) -> tuple[list, list[Token]]:
             same_line.append(comments[i])
             i += 1
         node, leftover = _attach_inside(node, inside)
+        lead = _with_blank_lines(before, prev_end, node.span.line)
+        prev_end = node.span.end_line
         if isinstance(node, (A.Stmt, A.ProcDef)):
             changes = {
-                "comments": tuple(map(str, before)),
+                "comments": lead,
                 "inline": tuple(map(str, same_line)),
                 "trailing": tuple(map(str, leftover)),
             }
             node = dataclasses.replace(node, **changes)
         else:
-            node = dataclasses.replace(node, comments=tuple(map(str, before)))
+            node = dataclasses.replace(node, comments=lead)
             pending = leftover + same_line
         out.append(node)
     rest = pending + comments[i:]
@@ -77,10 +82,22 @@ def _attach_seq(nodes: list, comments: list[Token]) -> tuple[list, list[Token]]:
     return out, rest
 
 
+def _with_blank_lines(before: list[Token], prev_end: int | None, start_line: int) -> tuple[str, ...]:
+    """The leading comments' texts, with "" where the source had a blank line."""
+    lead: list[str] = []
+    last = prev_end
+    for c in before:
+        if last is not None and c.line - last >= 2:
+            lead.append("")
+        lead.append(str(c))
+        last = c.end_line
+    if last is not None and start_line - last >= 2:
+        lead.append("")
+    return tuple(lead)
+
+
 def _attach_inside(node, inside: list[Token]):
     """Attach comments lying within ``node``'s span; return the node and what is left."""
-    if not inside:
-        return node, []
     if isinstance(node, A.While):
         body, rest = _attach_seq(list(node.body), inside)
         return dataclasses.replace(node, body=tuple(body)), rest

@@ -42,10 +42,17 @@ class _Printer:
         self.lines: list[str] = []
 
     def emit(self, depth: int, text: str) -> None:
-        self.lines.append(INDENT * depth + text if text else "")
+        if not text:  # one blank line at most, never at the start of a file or block
+            if self.lines and self.lines[-1] and not self.lines[-1].endswith("{"):
+                self.lines.append("")
+            return
+        self.lines.append(INDENT * depth + text)
 
     def comments(self, depth: int, comments: tuple[str, ...]) -> None:
         for c in comments:
+            if not c:
+                self.emit(depth, "")  # a blank line kept from the source
+                continue
             first, *rest = c.splitlines() or [""]
             self.emit(depth, first)
             # Block comments keep their inner lines verbatim.
