@@ -135,9 +135,6 @@ class Skip(Stmt):
     """``skip``: the paper's command that completes a block (eq. 6)."""
 
 
-HOLE_KINDS = {"S": "statement", "C": "code block", "c": "action"}
-
-
 @dataclass(frozen=True)
 class Hole(Stmt):
     """A nonterminal: ``??S`` loop sketch, ``??C`` code block, ``??c`` action (eqs. 5, 6)."""
@@ -261,8 +258,3 @@ def walk_cond(cond: Cond):
 
 def holes(stmts: tuple[Stmt, ...]) -> list[Hole]:
     return [s for s in walk(stmts) if isinstance(s, Hole)]
-
-
-def is_complete(program: Program) -> bool:
-    """True when no hole is left in the main body or any procedure."""
-    return not holes(program.body) and not any(holes(p.body) for p in program.procedures)

@@ -58,12 +58,6 @@ def load(file: str | Path, library: str | Path | None = None) -> Loaded:
     return Loaded(program, source, str(file), _imports(program, source, str(file), lib, [file.resolve()]))
 
 
-def load_source(source: str, file: str = "<input>", library: str | Path | None = None) -> Loaded:
-    program = parse(source, file)
-    lib = Path(library) if library is not None else Path.cwd()
-    return Loaded(program, source, file, _imports(program, source, file, lib, []))
-
-
 def _imports(program: A.Program, source: str, file: str, lib: Path, chain: list[Path]) -> tuple[A.ProcDef, ...]:
     out: list[A.ProcDef] = []
     seen: set[str] = set()

@@ -124,12 +124,6 @@ class _Printer:
             return
 
 
-def print_stmts(stmts: tuple[A.Stmt, ...], annotations: bool = True, depth: int = 0) -> str:
-    p = _Printer(annotations)
-    p.seq(depth, stmts)
-    return "\n".join(p.lines)
-
-
 def print_program(prog: A.Program, annotations: bool = True) -> str:
     """The canonical text of ``prog`` (ends with a newline)."""
     p = _Printer(annotations)

@@ -77,10 +77,6 @@ class Signature:
             for tail in self._ground_args(rest):
                 yield (obj, *tail)
 
-    def with_skills(self, extra: tuple[SkillSig, ...]) -> "Signature":
-        """This signature plus ``extra`` skills (e.g. library procedures, §4.3)."""
-        return Signature(self.types, self.predicates, self.skills + extra)
-
     def to_source(self) -> str:
         """The signature as ``.pbr`` declarations."""
         lines = [f"type {t} {{ {', '.join(objs)} }}" for t, objs in self.types]

@@ -97,19 +97,6 @@ def cost(stmts: tuple) -> float:
     return total
 
 
-def holes(stmts: tuple) -> list[int]:
-    out: list[int] = []
-    for s in stmts:
-        t = type(s)
-        if t is Hole:
-            out.append(s.id)
-        elif t is While:
-            out += holes(s.body)
-        elif t is If:
-            out += holes(s.then) + holes(s.orelse)
-    return out
-
-
 def replace_hole(stmts: tuple, hole_id: int, new: tuple, cond: Lit | None = None) -> tuple:
     """``stmts`` with hole ``hole_id`` replaced by the statements ``new``.
 
