@@ -318,6 +318,7 @@ def cmd_fmt(a: argparse.Namespace) -> int:
 def cmd_synth(a: argparse.Namespace) -> int:
     import signal
 
+    from pbrlang.parallel import default_workers
     from pbrlang.synth import driver
     from pbrlang.synth.task import check_task, load_task, with_overrides
 
@@ -331,20 +332,31 @@ def cmd_synth(a: argparse.Namespace) -> int:
     )
     domain = make_domain(task.env, {**task.env_args, **parse_env_args(a.env_arg)})
     check_task(task, domain.signature)
-    sketch = task.sketch
+    sketch = None if a.no_sketch else task.sketch
+    if a.sketch is not None and a.no_sketch:
+        raise UsageError("--sketch and --no-sketch contradict each other")
     if a.sketch is not None:
         sketch = Path(a.sketch).read_text(encoding="utf-8") if Path(a.sketch).is_file() else a.sketch
-    if a.method not in ("prog", "sket+prog"):
-        raise UsageError(f"unknown --method {a.method!r}; this version has: prog (Sket+PBR_Prog, sketch given)")
-    if sketch is None:
+    method = {"sket+prog": "prog"}.get(a.method, a.method) if a.method else driver.default_method(sketch)
+    if method not in driver.METHODS:
+        raise UsageError(f"unknown --method {a.method!r}; choose from: {', '.join(driver.METHODS)}")
+    if method == "prog" and sketch is None:
         raise UsageError(
-            f"{a.task}: no loop sketch: give one with --sketch or `sketch = ...` in the task file "
-            "(PBR_Prog completes a given sketch; the sketch search PBR_Sket is not in this version)"
+            f"{a.task}: --method prog completes a given loop sketch: give one with --sketch or "
+            "`sketch = ...` in the task file, or use --method pbr to search for one"
         )
-    try:
-        driver.sketch_program(sketch, domain, a.sketch if a.sketch and Path(a.sketch).is_file() else "<sketch>")
-    except ValueError as e:
-        raise UsageError(f"bad sketch: {e}") from None
+    if method in ("pbr", "enums", "enumr", "enums+prog") and a.sketch is None:
+        sketch = None  # these methods search sketches (or whole programs) themselves
+    if method in ("pbr", "enums", "enumr", "enums+prog") and a.sketch is not None:
+        raise UsageError(f"--method {method} searches for its own sketch; --sketch goes with prog or sket+enumr")
+    if sketch is not None:
+        try:
+            driver.sketch_program(sketch, domain, a.sketch if a.sketch and Path(a.sketch).is_file() else "<sketch>")
+        except ValueError as e:
+            raise UsageError(f"bad sketch: {e}") from None
+    if a.workers is not None and a.workers < 1:
+        raise UsageError("--workers must be at least 1")
+    workers = a.workers if a.workers is not None else default_workers()
     out_dir = Path(os.path.normpath(a.out if a.out else task.output_dir()))
 
     stop = {"signal": None}
@@ -357,8 +369,9 @@ def cmd_synth(a: argparse.Namespace) -> int:
     try:
         progress = None
         if not a.json and err.is_terminal:
-            live, progress = _synth_display(task)
-        s = driver.synthesize(task, domain, sketch, a.seed, progress, lambda: stop["signal"] is not None)
+            live, progress = _synth_display(task, driver.method_label(method, sketch))
+        s = driver.synthesize(task, domain, sketch, a.seed, progress, lambda: stop["signal"] is not None,
+                              method=method, workers=workers)
     finally:
         if live is not None:
             live.stop()
@@ -382,7 +395,7 @@ def cmd_synth(a: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _synth_display(task):
+def _synth_display(task, label: str):
     from rich.live import Live
 
     start = time.perf_counter()
@@ -391,19 +404,55 @@ def _synth_display(task):
 
     def progress(search) -> None:
         st = search.stats
-        best = search.best_reward
         grid = Table.grid(padding=(0, 2))
-        grid.add_row(
-            f"[bold]{task.name}[/bold]",
-            f"best reward {best:.4f}" if best > float("-inf") else "best reward -",
-            f"seeds solved {min(search.i, task.train_seeds)}/{task.train_seeds}",
-            f"candidates {st.candidates:,}",
-            f"queue {len(search.queue):,}",
-            f"{time.perf_counter() - start:.1f} s / {task.time_budget_s:g} s",
-        )
+        cells = [f"[bold]{task.name}[/bold] {label}"]
+        if hasattr(search, "root"):  # PBR_Sket: the tree
+            best = search.best.quality if search.best is not None else float("-inf")
+            cells += [f"best reward {best:.4f}" if best > float("-inf") else "best reward -",
+                      f"MCTS iterations {st.iterations:,}", f"sketches {st.leaves:,}"]
+        else:
+            best = search.best_reward
+            cells += [f"best reward {best:.4f}" if best > float("-inf") else "best reward -",
+                      f"seeds solved {min(search.i, task.train_seeds)}/{task.train_seeds}",
+                      f"queue {len(search.queue):,}"]
+        cells += [f"candidates {st.candidates:,}", f"{time.perf_counter() - start:.1f} s / {task.time_budget_s:g} s"]
+        grid.add_row(*cells)
         live.update(grid)
 
     return live, progress
+
+
+def cmd_bench(a: argparse.Namespace) -> int:
+    from pbrlang import bench
+    from pbrlang.parallel import default_workers
+
+    def listed(value: str | None, allowed, what: str):
+        if value is None:
+            return None
+        items = tuple(x.strip() for x in value.split(",") if x.strip())
+        bad = [x for x in items if x not in allowed]
+        if bad:
+            raise UsageError(f"unknown {what} {', '.join(bad)}; choose from: {', '.join(allowed)}")
+        return items
+
+    from pbrlang.synth.driver import METHODS
+
+    if a.trials < 1 or a.eval_seeds < 1 or a.budget <= 0:
+        raise UsageError("--trials and --eval-seeds must be at least 1, and --budget positive")
+    settings = bench.BenchSettings(
+        tables=listed(a.tables, tuple(bench.TABLE_VARIANTS), "table") or tuple(bench.TABLE_VARIANTS),
+        tasks=listed(a.tasks, bench.KAREL_TASKS, "task") or bench.KAREL_TASKS,
+        methods=listed(a.methods, METHODS, "method"),
+        trials=a.trials,
+        eval_seeds=a.eval_seeds,
+        budget=a.budget,
+        workers=a.workers if a.workers else default_workers(),
+        out=Path(a.out),
+    )
+    bench.bench_karel(settings, log=lambda line: err.print(line, markup=False))
+    out.print((settings.out / "karel.md").read_text(), markup=False, end="")
+    err.print(f"wrote {settings.out / 'karel.md'} and {settings.out / 'karel.json'}", markup=False)
+    return EXIT_OK
 
 
 def cmd_envs(a: argparse.Namespace) -> int:
@@ -465,14 +514,21 @@ def build_parser() -> argparse.ArgumentParser:
     env_args(f, False)
     f.set_defaults(func=cmd_fmt)
 
-    y = sub.add_parser("synth", help="synthesize a program for a task file (PBR_Prog on a loop sketch)")
+    y = sub.add_parser("synth", help="synthesize a program for a task file (PBR; or a baseline with --method)")
     y.add_argument("task", metavar="TASK.toml")
     y.add_argument("--sketch", metavar="SKETCH", help="loop sketch: .pbr text or a file (overrides the task's)")
+    y.add_argument("--no-sketch", action="store_true", help="ignore the task's sketch (e.g. sket+enumr on MCTS sketches)")
     y.add_argument("--seed", type=int, default=0, help="run seed: picks the training seeds (default 0)")
     y.add_argument("--out", metavar="DIR", help="output directory (default: the task's out_dir)")
     y.add_argument("--annotate", action="store_true", help="print and write the program with inferred pre/postconditions")
     y.add_argument("--json", action="store_true", help="print the run record as one JSON object")
-    y.add_argument("--method", default="sket+prog", help="search method (this version: sket+prog)")
+    y.add_argument(
+        "--method", metavar="M",
+        help="pbr (MCTS over sketches + PBR_Prog), prog (PBR_Prog on the given sketch), enums, enumr, "
+        "sket+enumr (EnumR on the given sketch, else on MCTS sketches), enums+prog; "
+        "default: prog when a sketch is given, else pbr",
+    )
+    y.add_argument("--workers", type=int, metavar="N", help="worker processes (default: the machine's cores)")
     y.add_argument("--time-budget", type=float, metavar="S", help="search time budget in seconds (overrides the task)")
     y.add_argument("--max-candidates", type=int, metavar="N", help="candidate budget (overrides the task)")
     y.add_argument("--eval-seeds", type=int, metavar="N", help="evaluation seeds (overrides the task)")
@@ -480,6 +536,18 @@ def build_parser() -> argparse.ArgumentParser:
     y.add_argument("--eval-scope", choices=["all", "progress"], help="seeds EVAL ranks by (overrides the task)")
     y.add_argument("--env-arg", action="append", default=[], metavar="K=V")
     y.set_defaults(func=cmd_synth)
+
+    b = sub.add_parser("bench", help="regenerate the paper's tables (Karel: 1, 2, 4, 5, 6, 7)")
+    b.add_argument("suite", choices=["karel"], help="benchmark suite")
+    b.add_argument("--tables", metavar="T,..", help="tables to make (default all: 1,2,4,5,6,7)")
+    b.add_argument("--methods", metavar="M,..", help="only these methods (pbr, prog, enums, enumr, sket+enumr, enums+prog)")
+    b.add_argument("--tasks", metavar="T,..", help="only these tasks (default: the 6 LEAPS tasks and doorkey)")
+    b.add_argument("--trials", type=int, default=5, metavar="K", help="runs per cell, run seeds 0..K-1 (default 5)")
+    b.add_argument("--eval-seeds", type=int, default=1000, metavar="N", help="evaluation seeds (default 1000)")
+    b.add_argument("--budget", type=float, default=600.0, metavar="S", help="time budget per run in seconds (default 600)")
+    b.add_argument("--workers", type=int, metavar="N", help="worker processes per run (default: the machine's cores)")
+    b.add_argument("--out", default="out/bench", metavar="DIR", help="where karel.json and karel.md go (default out/bench)")
+    b.set_defaults(func=cmd_bench)
 
     e = sub.add_parser("envs", help="list domains, or print one's signature")
     e.add_argument("--show", metavar="ID", help="print the signature of domain ID in .pbr syntax")

@@ -40,6 +40,9 @@ class Domain(ABC):
     id: str = ""
     """Registered id, e.g. ``karel-harvester``."""
 
+    env_args: dict[str, Any] = {}
+    """The settings :func:`make` was given (a worker process rebuilds the domain from id and these)."""
+
     signature: Signature
     """The DSL this task offers (paper eq. 7 for Karel, eq. 9 for MiniGrid)."""
 
@@ -139,6 +142,7 @@ def make(id: str, **env_args: Any) -> Domain:
     factory = getattr(importlib.import_module(module_name), attr)
     domain = factory(**{**s.kwargs, **env_args})
     domain.id = id
+    domain.env_args = dict(env_args)
     return domain
 
 

@@ -42,6 +42,8 @@ class SearchConfig:
     seeds and the search goes on (an extension: the paper stops at N seeds)."""
     threshold: float = 1.0
     lam: float = 0.04
+    cost_only: bool = False
+    """Priority by structural cost alone (the "cost only" row of Table 7)."""
     penalty: float = 0.1
     """Subtracted from the reward of a run that ends by a budget (does not terminate)."""
     budget: Budget = Budget()
@@ -83,6 +85,12 @@ class ProgResult:
     train_reward: float
     seeds_solved: int
     stats: SearchStats = field(default_factory=SearchStats)
+
+
+def queue_priority(reward: float, structural_cost: float, config: SearchConfig) -> float:
+    """Queue priority: reward - lambda * COST, or -COST with ``cost_only``."""
+    return -structural_cost if config.cost_only else reward - config.lam * structural_cost
+
 
 
 class PBRProg:
@@ -174,7 +182,7 @@ class PBRProg:
             return
         self.seen.add(key)
         entry = Entry(red.program, red.hole, self.evaluate(red.program, (seed_index, reward)), seed_index, red.steps)
-        priority = entry.reward - self.config.lam * cost(entry.program.body)
+        priority = queue_priority(entry.reward, cost(entry.program.body), self.config)
         # Ties (common: rewards are sparse) go to the program that got further on its
         # seed, then to the oldest entry; the paper leaves tie-breaking open.
         heapq.heappush(self.queue, (-priority, -entry.progress, next(self._tiebreak), entry))
@@ -274,7 +282,7 @@ class PBRProg:
                 r = self._reward(red)
                 if not red.partial and r >= self.config.threshold - 1e-9:  # line 16
                     self.best, self.i = red.program, entry.seed_index + 1  # line 17
-                    self.best_reward = max(self.best_reward, r)
+                    self.best_reward = self.evaluate(red.program)  # over all N seeds, as line 22
                     self._advance()  # line 18, then lines 4-7 on the next seed
                     break
                 if not red.partial:

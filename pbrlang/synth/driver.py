@@ -1,4 +1,4 @@
-"""From a task file to a program and its record: set up PBR_Prog, run it, evaluate, write.
+"""From a task file to a program and its record: set up a method's search, run it, evaluate, write.
 
 The record (JSON) holds: task, method, seed, wall time, candidates evaluated,
 simulator steps, training reward, evaluation reward over the evaluation seeds,
@@ -18,10 +18,15 @@ from pbrlang.domains.base import Domain
 from pbrlang.fileio import write_atomic
 from pbrlang.lang.parser import parse
 from pbrlang.lang.printer import print_program
-from pbrlang.runtime.evaluate import SerialEvaluator
+from pbrlang.parallel import PoolLeaves, evaluator
 from pbrlang.runtime.outcome import Budget
-from pbrlang.synth.complete import PBRProg, ProgResult, SearchConfig
-from pbrlang.synth.program import Program, finalize, from_ast, to_ast
+from pbrlang.synth.complete import PBRProg, ProgResult, SearchConfig, SearchStats
+from pbrlang.synth.enum import EnumR, EnumS
+from pbrlang.synth.enum_sketches import EnumSketches
+from pbrlang.synth.leaves import SerialLeaves
+from pbrlang.synth.mcts import PBRSket, SketConfig
+from pbrlang.synth.program import Hole, Program, SketchError, finalize, from_ast, to_ast
+from pbrlang.synth.sketch import to_text
 from pbrlang.synth.task import Task
 
 TRAIN_SEED_BASE = 1_000_000
@@ -40,6 +45,27 @@ def validation_seeds(task: Task, seed: int) -> tuple[int, ...]:
 
 def sketch_program(text: str, domain: Domain, file: str = "<sketch>") -> Program:
     return from_ast(parse(text, file), domain.signature)
+
+
+METHODS = ("pbr", "prog", "enums", "enumr", "sket+enumr", "enums+prog")
+"""``--method``: PBR (PBR_Sket + PBR_Prog); PBR_Prog alone on a given sketch
+(Sket+PBR_Prog); EnumS; EnumR; EnumR on sketches (on the given sketch:
+Sket+EnumR, else PBR_Sket+EnumR); EnumS over sketches + PBR_Prog."""
+
+METHOD_NAMES = {
+    "pbr": "PBR", "prog": "Sket+PBR_Prog", "enums": "EnumS", "enumr": "EnumR",
+    "sket+enumr": "PBR_Sket+EnumR", "enums+prog": "EnumS+PBR_Prog",
+}
+
+
+def default_method(sketch: str | None) -> str:
+    return "prog" if sketch is not None else "pbr"
+
+
+def method_label(method: str, sketch: str | None) -> str:
+    if method == "sket+enumr" and sketch is not None:
+        return "Sket+EnumR"
+    return METHOD_NAMES[method]
 
 
 @dataclass
@@ -63,29 +89,110 @@ def configure(task: Task, domain: Domain, seed: int) -> SearchConfig:
         validation_seeds=validation_seeds(task, seed),
         threshold=task.threshold,
         lam=task.lam,
+        cost_only=task.cost_only,
         penalty=task.nontermination_penalty,
         budget=Budget(horizon=task.horizon),
         eval_scope=task.eval_scope,
     )
 
 
+def conditions(config: SearchConfig) -> tuple[tuple[int, bool], ...]:
+    """Loop conditions for sketches: every task predicate, positive and negated."""
+    mask = config.predicate_mask
+    return tuple((i, b) for i in range(mask.bit_length()) if mask >> i & 1 for b in (True, False))
+
+
+def sket_config(task: Task, config: SearchConfig) -> SketConfig:
+    return SketConfig(conditions(config), cp=task.cp, sim_candidates=task.sim_candidates,
+                      max_loops=task.max_loops, batch=task.mcts_batch, leading_hole=task.leading_hole)
+
+
+class Search:
+    """One method's search, run to a budget; ``extra`` goes into the record."""
+
+    def __init__(self, task: Task, domain: Domain, sketch: str | None, seed: int, method: str, workers: int):
+        self.task, self.domain, self.method = task, domain, method
+        self.config = configure(task, domain, seed)
+        self.sketch_text = sketch
+        self.mcts: PBRSket | None = None
+        self.leaves = None
+        self.inner = None
+        if method in ("prog", "sket+enumr") and sketch is not None:
+            start = sketch_program(sketch, domain)
+            self.inner = (PBRProg(domain, start, self.config) if method == "prog"
+                          else EnumR(domain, start, self.config, loops=False))
+        elif method == "prog":
+            raise SketchError("--method prog completes a given loop sketch: give --sketch or `sketch =` in the task")
+        elif method in ("pbr", "sket+enumr"):
+            low = "prog" if method == "pbr" else "enumr"
+            self.leaves = (SerialLeaves(task.env, task.env_args, self.config, low, domain) if workers <= 1
+                           else PoolLeaves(task.env, task.env_args, self.config, low, workers))
+            self.mcts = PBRSket(self.leaves, sket_config(task, self.config))
+        elif method == "enumr":
+            self.inner = EnumR(domain, Program((Hole(0),), 1), self.config, loops=True)
+        elif method == "enums":
+            self.inner = EnumS(domain, self.config)
+        elif method == "enums+prog":
+            self.inner = EnumSketches(domain, self.config, sket_config(task, self.config))
+        else:
+            raise SketchError(f"unknown method {method!r}; have {', '.join(METHODS)}")
+
+    def run(self, progress, should_stop) -> tuple[ProgResult, dict]:
+        t = self.task
+        try:
+            if self.mcts is None:
+                result = self.inner.run(t.time_budget_s, t.max_candidates, progress, should_stop)
+                extra = {"seeds": list(self.inner.seeds)}
+                if isinstance(self.inner, EnumSketches):
+                    extra.update(self.inner.record())
+                return result, extra
+            r = self.mcts.run(t.time_budget_s, t.max_candidates, progress, should_stop)
+        finally:
+            if self.leaves is not None:
+                self.leaves.close()
+        best = r.best
+        names = [_pred_text(n, a) for n, a in self.domain.signature.ground_predicates()]
+        stats = SearchStats(candidates=r.stats.candidates, evaluations=r.stats.evaluations, steps=r.stats.steps,
+                            elapsed=r.stats.elapsed)
+        if best is None:
+            result = ProgResult(r.status, Program((), 0), float("-inf"), 0, stats)
+            return result, {"seeds": list(self.config.train_seeds), "sketch_found": None,
+                            "mcts_iterations": r.stats.iterations, "tree_size": r.tree_size, "leaves": r.stats.leaves}
+        solved = len(best.seeds) if best.status == "solved" else 0
+        result = ProgResult(r.status, best.program, best.quality, solved, stats)
+        return result, {
+            "seeds": list(best.seeds),
+            "sketch_found": to_text(best.leaf, names),
+            "mcts_iterations": r.stats.iterations,
+            "tree_size": r.tree_size,
+            "leaves": r.stats.leaves,
+        }
+
+
+def _pred_text(name: str, args: tuple[str, ...]) -> str:
+    return f"{name}({', '.join(args)})"
+
+
 def synthesize(
     task: Task,
     domain: Domain,
-    sketch: str,
+    sketch: str | None,
     seed: int = 0,
-    progress: Callable[[PBRProg], None] | None = None,
+    progress: Callable | None = None,
     should_stop: Callable[[], bool] | None = None,
     eval_progress: Callable[[int], None] | None = None,
+    method: str | None = None,
+    workers: int = 1,
 ) -> Synthesis:
-    """Sket+PBR_Prog: complete ``sketch`` with Algorithm 1, then evaluate the program."""
+    """Run ``method`` (default: PBR_Prog on a given sketch, else full PBR), then evaluate."""
     start = time.perf_counter()
-    search = PBRProg(domain, sketch_program(sketch, domain), configure(task, domain, seed))
-    result = search.run(task.time_budget_s, task.max_candidates, progress, should_stop)
+    method = method or default_method(sketch)
+    search = Search(task, domain, sketch, seed, method, workers)
+    result, extra = search.run(progress, should_stop)
     final = Program(finalize(result.program.body), result.program.next_hole)
     sig = domain.signature
     plain_ast = to_ast(final, sig, annotations=False)
-    ev = SerialEvaluator().evaluate(
+    ev = evaluator(workers).evaluate(
         plain_ast, domain, range(task.eval_seeds), Budget(horizon=task.horizon), progress=eval_progress
     )
     wall = time.perf_counter() - start
@@ -96,7 +203,8 @@ def synthesize(
         "task_file": task.path,
         "env": task.env,
         "env_args": task.env_args,
-        "method": "sket+prog",
+        "method": method,
+        "method_label": method_label(method, sketch),
         "seed": seed,
         "status": result.status,
         "sketch": sketch,
@@ -106,7 +214,7 @@ def synthesize(
         "evaluations": result.stats.evaluations,
         "pruned": result.stats.pruned,
         "simulator_steps": result.stats.steps + ev.total_steps,
-        "train_seeds": list(search.seeds),
+        "train_seeds": extra.pop("seeds"),
         "validation_seeds": task.validation_seeds,
         "seeds_solved": result.seeds_solved,
         "train_reward": result.train_reward,
@@ -115,6 +223,8 @@ def synthesize(
         "eval_std": ev.std_reward,
         "eval_success_rate": ev.success_rate,
         "lambda": task.lam,
+        "workers": workers,
+        **extra,
         "program": text,
     }
     return Synthesis(task, seed, result, text, annotated, record)
@@ -123,7 +233,7 @@ def synthesize(
 def write_outputs(s: Synthesis, out_dir: Path, annotate: bool) -> tuple[Path, Path]:
     """``<out>/<name>.pbr`` (annotated with ``annotate``) and ``<out>/<name>.json``."""
     header = (
-        f"// {s.task.name}: synthesized by pbrlang (sket+prog, seed {s.seed}, {s.result.status});\n"
+        f"// {s.task.name}: synthesized by pbrlang ({s.record['method_label']}, seed {s.seed}, {s.result.status});\n"
         f"// eval reward {s.record['eval_reward']:.4f} over {s.task.eval_seeds} seeds\n"
     )
     prog_path = out_dir / f"{s.task.name}.pbr"

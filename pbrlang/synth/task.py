@@ -61,6 +61,8 @@ class Task:
     """Seeds 0..eval_seeds-1 on which the final program is evaluated."""
     lam: float = 0.04
     """lambda: the weight of structural cost in the queue priority reward - lambda * COST."""
+    cost_only: bool = False
+    """Rank the queue by structural cost alone (Table 7's "cost only"; lambda is ignored)."""
     eval_scope: str = "all"
     """Seeds EVAL averages over when ranking candidates: ``all`` N training seeds
     (Algorithm 1), or ``progress``: only the seeds up to the one being searched."""
@@ -72,6 +74,18 @@ class Task:
     """Skill calls per episode; default: the domain's horizon."""
     nontermination_penalty: float = 0.1
     """Subtracted from the reward of a run that hits a budget instead of terminating (§5)."""
+    cp: float = 0.5
+    """C_p, PBR_Sket's UCT exploration constant (§4.2)."""
+    sim_candidates: int = 1000
+    """PBR_Prog candidates per MCTS simulation; a leaf sampled again resumes its queue."""
+    max_loops: int = 3
+    """Loops a sketch may have."""
+    mcts_batch: int = 2
+    """MCTS iterations per round, whose leaves run in parallel (a setting, not the
+    worker count, so every machine gets the same program for a seed)."""
+    leading_hole: bool = False
+    """Eq. 5's ``??C`` before each loop; off: loops start their block, as in the
+    paper's sketches (docs/synthesis.md)."""
     out_dir: str = "out"
     """Directory for the program and its record, relative to the task file's directory
     unless absolute (the CLI's --out overrides it)."""
@@ -140,11 +154,17 @@ _TYPES: dict[str, tuple[type, ...]] = {
     "validation_seeds": (int,),
     "lam": (int, float),
     "eval_scope": (str,),
+    "cost_only": (bool,),
     "time_budget_s": (int, float),
     "max_candidates": (int,),
     "horizon": (int,),
     "nontermination_penalty": (int, float),
     "out_dir": (str,),
+    "cp": (int, float),
+    "sim_candidates": (int,),
+    "max_loops": (int,),
+    "mcts_batch": (int,),
+    "leading_hole": (bool,),
 }
 
 
@@ -183,8 +203,9 @@ def load_task(path: str | Path) -> Task:
             allowed = ", ".join(sorted(set(_KEYS) - {"lam"} | {"lambda"}))
             raise _err(path, source, key, f"unknown key {key!r}", f"allowed keys: {allowed}")
         want = _TYPES[name]
-        if isinstance(value, bool) or not isinstance(value, want):
-            names = {"str": "a string", "int": "an integer", "float": "a number", "dict": "a table", "list": "a list"}
+        if (isinstance(value, bool) and bool not in want) or not isinstance(value, want):
+            names = {"str": "a string", "int": "an integer", "float": "a number", "dict": "a table", "list": "a list",
+                     "bool": "true or false"}
             kinds = "a number" if float in want else " or ".join(names[t.__name__] for t in want)
             raise _err(path, source, key, f"{key!r} must be {kinds}, not {type(value).__name__} {value!r}")
         if name in ("predicates", "actions"):
@@ -201,7 +222,7 @@ def load_task(path: str | Path) -> Task:
         raise _err(path, source, None, "missing key 'env' (the domain id, e.g. env = \"karel-harvester\")")
     if values.get("eval_scope", "all") not in ("all", "progress"):
         raise _err(path, source, "eval_scope", "'eval_scope' must be \"all\" or \"progress\"")
-    for k in ("train_seeds", "eval_seeds", "max_candidates"):
+    for k in ("train_seeds", "eval_seeds", "max_candidates", "sim_candidates", "mcts_batch"):
         if k in values and values[k] < 1:
             raise _err(path, source, k, f"{k!r} must be at least 1")
     values.setdefault("name", Path(path).stem)

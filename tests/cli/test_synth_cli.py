@@ -40,7 +40,11 @@ def test_synth_bad_inputs(tmp_path):
     assert_clean_error(pbr("synth", TASKS / "fourcorners.toml", "--sketch", "??S"), "??S")
     nosketch = tmp_path / "ns.toml"
     nosketch.write_text('env = "karel-harvester"\n')
-    assert_clean_error(pbr("synth", nosketch), "no loop sketch")
+    assert_clean_error(pbr("synth", nosketch, "--method", "prog"), "completes a given loop sketch")
+    assert_clean_error(pbr("synth", nosketch, "--method", "nope"), "unknown --method 'nope'")
+    assert_clean_error(pbr("synth", nosketch, "--workers", "0"), "--workers must be at least 1")
+    assert_clean_error(pbr("synth", TASKS / "fourcorners.toml", "--method", "pbr", "--sketch", "while (frontIsClear()) { ??C }"),
+                       "searches for its own sketch")
 
 
 def test_synth_sigterm_writes_best_so_far(tmp_path):

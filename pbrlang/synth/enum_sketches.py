@@ -1,0 +1,95 @@
+"""EnumS+PBR_Prog (§5.1): loop sketches by increasing cost instead of MCTS.
+
+The ablation keeps PBR_Prog as the low level but replaces PBR_Sket's guidance
+by plain enumeration: round ``r`` gives every leaf sketch of cost at most ``r``
+(eq. 5, in cost order) ``sim_candidates`` more PBR_Prog candidates, resuming
+its queue, so the budget spreads evenly and the search is complete in the limit.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Callable
+
+from pbrlang.domains.base import Domain
+from pbrlang.synth.complete import ProgResult, SearchConfig, SearchStats
+from pbrlang.synth.leaves import LeafReport, simulate_leaf
+from pbrlang.synth.mcts import SketConfig
+from pbrlang.synth.program import Program
+from pbrlang.synth.sketch import enumerate_by_cost, loops, to_text
+
+
+class EnumSketches:
+    def __init__(self, domain: Domain, config: SearchConfig, sket: SketConfig):
+        self.domain, self.config, self.sket = domain, config, sket
+        self.sketches = list(enumerate_by_cost(sket.conditions, sket.max_loops, sket.leading_hole))
+        self.searches: dict = {}
+        self.reports: dict[tuple, LeafReport] = {}
+        self.best: LeafReport | None = None
+        self.round = 0
+        self.position = 0
+        self.stats = SearchStats()
+        self.seeds = list(config.train_seeds)
+        self.i = 0
+
+    @property
+    def best_reward(self) -> float:
+        return self.best.quality if self.best is not None else float("-inf")
+
+    @property
+    def queue(self) -> list:
+        return self.sketches
+
+    def _next(self) -> tuple | None:
+        while True:
+            if self.position >= len(self.sketches) or loops(self.sketches[self.position]) > self.round:
+                self.round += 1
+                self.position = 0
+                if self.round > 10_000:
+                    return None
+            sk = self.sketches[self.position]
+            self.position += 1
+            if loops(sk) <= self.round and (sk not in self.reports or self.reports[sk].status != "exhausted"):
+                return sk
+
+    def run(self, time_budget=None, max_candidates=None, progress: Callable | None = None, should_stop=None) -> ProgResult:
+        start = time.perf_counter()
+        status = "budget"
+        while True:
+            if time_budget is not None and time.perf_counter() - start >= time_budget:
+                break
+            if max_candidates is not None and self.stats.candidates >= max_candidates:
+                break
+            if should_stop is not None and should_stop():
+                status = "interrupted"
+                break
+            leaf = self._next()
+            if leaf is None:
+                status = "exhausted"
+                break
+            before = self.reports.get(leaf)
+            rep = simulate_leaf(self.searches, self.domain, self.config, "prog", leaf, self.sket.sim_candidates)
+            for k in ("candidates", "evaluations", "steps"):
+                setattr(self.stats, k, getattr(self.stats, k) + getattr(rep.stats, k) - (getattr(before.stats, k) if before else 0))
+            self.reports[leaf] = rep
+            if self.best is None or rep.status == "solved" or rep.quality > self.best.quality:
+                self.best = rep
+            if progress is not None:
+                progress(self)
+            if rep.status == "solved":
+                status = "solved"
+                break
+        self.stats.elapsed += time.perf_counter() - start
+        if self.best is None:
+            return ProgResult(status, Program((), 0), float("-inf"), 0, self.stats)
+        self.seeds = list(self.best.seeds)
+        self.i = len(self.seeds) if status == "solved" else 0
+        return ProgResult(status, self.best.program, self.best.quality, self.i, self.stats)
+
+    def record(self) -> dict:
+        names = [f"{n}({', '.join(a)})" for n, a in self.domain.signature.ground_predicates()]
+        return {
+            "sketch_found": to_text(self.best.leaf, names) if self.best else None,
+            "sketches_tried": len(self.reports),
+            "rounds": self.round,
+        }
