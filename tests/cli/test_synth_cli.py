@@ -61,3 +61,26 @@ def test_synth_sigterm_writes_best_so_far(tmp_path):
     assert rec["status"] == "interrupted" and rec == json.loads(out)
     assert (tmp_path / "cleanhouse.pbr").exists()
     assert not list(tmp_path.glob(".*.tmp"))
+
+
+def test_synth_full_pbr_without_sketch(tmp_path):
+    task = tmp_path / "fc.toml"
+    task.write_text('env = "karel-fourcorners"\neval_seeds = 20\ntime_budget_s = 60\n')
+    r = pbr("synth", task, "--out", tmp_path, "--json", "--workers", "2")
+    assert r.returncode == 0, r.stderr
+    rec = json.loads(r.stdout)
+    assert rec["method"] == "pbr" and rec["status"] == "solved" and rec["eval_reward"] == 1.0
+    assert rec["sketch_found"].startswith("while") and rec["mcts_iterations"] >= 1 and rec["tree_size"] >= 2
+
+
+def test_synth_baselines_end_by_budget(tmp_path):
+    for method in ("enums", "enumr", "enums+prog"):
+        r = pbr("synth", TASKS / "cleanhouse.toml", "--method", method, "--max-candidates", "300",
+                "--eval-seeds", "3", "--out", tmp_path, "--json", "--workers", "1")
+        assert r.returncode == 0, r.stderr
+        rec = json.loads(r.stdout)
+        assert rec["method"] == method and rec["status"] == "budget" and rec["candidates"] >= 300
+    r = pbr("synth", TASKS / "fourcorners.toml", "--method", "sket+enumr", "--no-sketch", "--max-candidates", "300",
+            "--eval-seeds", "3", "--out", tmp_path, "--json", "--workers", "1")
+    rec = json.loads(r.stdout)
+    assert rec["method_label"] == "PBR_Sket+EnumR" and rec["sketch"] is None

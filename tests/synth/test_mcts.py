@@ -1,0 +1,76 @@
+"""PBR_Sket (MCTS over loop sketches): UCT, resumed leaf searches, determinism, pools."""
+
+import math
+
+from pbrlang.domains.base import make
+from pbrlang.parallel import PoolLeaves
+from pbrlang.synth import driver
+from pbrlang.synth.leaves import SerialLeaves
+from pbrlang.synth.mcts import Node, PBRSket, SketConfig
+from pbrlang.synth.sketch import ROOT, expand, nearest_leaf
+from pbrlang.synth.task import Task
+
+TASK = Task(env="karel-fourcorners", name="fourcorners", predicates=("frontIsClear", "leftIsClear", "present(marker)"))
+
+
+def setup(task=TASK, seed=0):
+    domain = make(task.env)
+    config = driver.configure(task, domain, seed)
+    return domain, config, driver.sket_config(task, config)
+
+
+def test_uct_formula():
+    _, _, sk = setup()
+    n = Node(ROOT, None, sk)
+    assert n.uct(10, 0.5) == math.inf  # unvisited first
+    n.visits, n.total = 4, 2.0
+    assert math.isclose(n.uct(10, 0.5), 0.5 + 2 * 0.5 * math.sqrt(2 * math.log(10) / 4))
+    n.virtual = 1  # a pending simulation counts as a visit with reward 0
+    assert math.isclose(n.uct(10, 0.5), 2.0 / 5 + 2 * 0.5 * math.sqrt(2 * math.log(10) / 5))
+
+
+def test_mcts_solves_fourcorners_and_reports_sketch():
+    domain, config, sk = setup()
+    search = PBRSket(SerialLeaves(TASK.env, {}, config, domain=domain), sk)
+    r = search.run(time_budget=60)
+    assert r.status == "solved" and r.best.quality == 1.0
+    assert r.stats.iterations >= 1 and r.tree_size >= 2 and r.stats.leaves >= 1
+    # the root's children follow the productions: ??C first, then one loop per condition
+    assert search.root.children[0].sketch == expand(ROOT, None)
+
+
+def test_leaf_search_resumes_its_queue():
+    domain, config, _ = setup()
+    leaves = SerialLeaves(TASK.env, {}, config, domain=domain)
+    leaf = nearest_leaf(expand(ROOT, (0, True)))
+    first = leaves.simulate([(leaf, 50)])[0]
+    search = leaves.searches[leaf]
+    queued = len(search.queue)
+    second = leaves.simulate([(leaf, 50)])[0]
+    assert leaves.searches[leaf] is search and queued > 0
+    assert second.stats.candidates > first.stats.candidates >= 50
+
+
+def test_same_seed_same_program_with_any_worker_count(tmp_path):
+    task = Task(env="karel-fourcorners", name="fc", eval_seeds=20, time_budget_s=60)
+    domain = make(task.env)
+    a = driver.synthesize(task, domain, None, seed=1, method="pbr", workers=1).record
+    b = driver.synthesize(task, domain, None, seed=1, method="pbr", workers=2).record
+    assert a["program"] == b["program"] and a["sketch_found"] == b["sketch_found"]
+    assert a["candidates"] == b["candidates"] and a["mcts_iterations"] == b["mcts_iterations"]
+
+
+def test_pool_leaves_match_serial():
+    domain, config, _ = setup()
+    leaves = [nearest_leaf(expand(ROOT, c)) for c in ((0, True), (3, False), (1, True))]
+    serial = SerialLeaves(TASK.env, {}, config, domain=domain).simulate([(x, 80) for x in leaves])
+    pool = PoolLeaves(TASK.env, {}, config, "prog", workers=2)
+    try:
+        got = pool.simulate([(x, 80) for x in leaves])
+        again = pool.simulate([(leaves[0], 80)])  # resumed in the same worker
+    finally:
+        pool.close()
+    assert [(r.quality, r.status, r.program, r.stats.candidates) for r in got] == [
+        (r.quality, r.status, r.program, r.stats.candidates) for r in serial
+    ]
+    assert again[0].stats.candidates > got[0].stats.candidates
