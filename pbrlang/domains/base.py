@@ -79,6 +79,16 @@ class Domain(ABC):
 
         return alpha
 
+    def cycle_keys(self) -> tuple[Callable[[World], Any], Callable[[World], Any]] | None:
+        """``(probe, state)`` for loop-cycle detection, or None (no detection).
+
+        ``state(world)`` must capture everything the future of an episode depends on
+        (equal states, equal futures); ``probe(world)`` is a cheap part of it, compared
+        first.  The synthesizer uses them to skip the iterations of a loop that has
+        returned to an earlier state without reward (it would spin to a budget).
+        """
+        return None
+
     def is_success(self, world: World, total_reward: float) -> bool:
         """Whether an episode counts as solved (default: reward reaches the threshold)."""
         return total_reward >= self.success_threshold - 1e-9

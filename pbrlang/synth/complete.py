@@ -48,6 +48,9 @@ class SearchConfig:
     """Subtracted from the reward of a run that ends by a budget (does not terminate)."""
     budget: Budget = Budget()
     eval_scope: str = "all"
+    skip_cycles: bool = True
+    """Skip the rounds of a loop that has come back to an earlier state (exact: see
+    :class:`~pbrlang.synth.rules.CycleWatch`); off runs every iteration."""
 
 
 @dataclass
@@ -102,6 +105,7 @@ class PBRProg:
         self.budget = config.budget.resolve(domain.horizon)
         self.skills = {name: domain.skill(name) for name, _ in config.actions if name != "return"}
         self.alpha = domain.abstraction()
+        self.cycles = domain.cycle_keys() if config.skip_cycles else None
         self.mask = config.predicate_mask
         self.seeds: list[int] = list(config.train_seeds)
         self.validation = list(config.validation_seeds)
@@ -126,7 +130,8 @@ class PBRProg:
 
     def reduce(self, program: Program, seed_index: int) -> Reduced:
         seed = self.seeds[seed_index]
-        red = reduce(program, self.domain.reset(seed), self.skills, self.alpha, self.mask, self.budget.horizon, self.budget.fuel)
+        red = reduce(program, self.domain.reset(seed), self.skills, self.alpha, self.mask, self.budget.horizon,
+                     self.budget.fuel, self.cycles)
         self.stats.steps += red.steps
         return red
 
@@ -134,7 +139,7 @@ class PBRProg:
         seed = self.seeds[seed_index]
         red = run_plain(
             program, self.domain.reset(seed), self.skills, self.alpha, self.mask,
-            self.budget.horizon, self.budget.fuel, transparent,
+            self.budget.horizon, self.budget.fuel, transparent, self.cycles,
         )
         self.stats.steps += red.steps
         self.stats.evaluations += 1
@@ -228,7 +233,7 @@ class PBRProg:
     def plain_seed(self, seed: int) -> Reduced:
         """The best program's plain run from ``seed`` (any seed, not only a training one)."""
         red = run_plain(self.best, self.domain.reset(seed), self.skills, self.alpha, self.mask,
-                        self.budget.horizon, self.budget.fuel)
+                        self.budget.horizon, self.budget.fuel, cycles=self.cycles)
         self.stats.steps += red.steps
         return red
 

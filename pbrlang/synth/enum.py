@@ -38,6 +38,7 @@ class _Enumerator:
         self.budget = config.budget.resolve(domain.horizon)
         self.skills = {name: domain.skill(name) for name, _ in config.actions if name != "return"}
         self.alpha = domain.abstraction()
+        self.cycles = domain.cycle_keys() if config.skip_cycles else None
         mask = config.predicate_mask
         self.conditions = tuple((i, b) for i in range(mask.bit_length()) if mask >> i & 1 for b in (True, False))
         self.loops = loops
@@ -55,7 +56,7 @@ class _Enumerator:
         out = []
         for seed in self.seeds:
             red = run_plain(program, self.domain.reset(seed), self.skills, self.alpha, self.config.predicate_mask,
-                            self.budget.horizon, self.budget.fuel)
+                            self.budget.horizon, self.budget.fuel, cycles=self.cycles)
             self.stats.steps += red.steps
             self.stats.evaluations += 1
             r = red.reward - (self.config.penalty if red.status.is_budget else 0.0)

@@ -135,6 +135,58 @@ def while_synth_prunes(cond_holds_after_body: bool) -> bool:
     return not cond_holds_after_body
 
 
+# ----- loop cycles -------------------------------------------------------------------------
+
+
+class CycleWatch:
+    """Brent's cycle detection over one loop activation's iteration boundaries.
+
+    A loop whose body is unchanged and that comes back to a state it had at an
+    earlier boundary, with the same total reward, repeats that stretch of
+    iterations until a budget stops it: the world, the reward and the program are
+    the same each time round.  So whole rounds are skipped by adding their skill
+    calls and iterations to the counters (never past a budget), and execution goes
+    on as usual into the round that hits the budget: the result is exactly that of
+    running every iteration.  Watching starts after ``START`` iterations, so loops
+    that end soon pay one comparison per iteration at most.
+    """
+
+    START = 4
+    __slots__ = ("probe", "state", "n", "mark_at", "mark")
+
+    def __init__(self, probe, state):
+        self.probe, self.state = probe, state
+        self.n = 0
+        self.mark_at = self.START
+        self.mark = None
+
+    def boundary(self, run, body) -> "CycleWatch | None":
+        """Called after each iteration; returns None once it has skipped (stop watching)."""
+        self.n += 1
+        if self.n < self.START:
+            return self
+        world = run.world
+        mark = self.mark
+        if (
+            mark is not None
+            and self.probe(world) == mark[0]
+            and run.reward == mark[2]
+            and body is mark[5]
+            and self.state(world) == mark[1]
+        ):
+            ds, di = run.steps - mark[3], run.iterations - mark[4]
+            rounds = (run.fuel - run.iterations) // di
+            if ds:
+                rounds = min(rounds, (run.horizon - run.steps) // ds)
+            run.steps += rounds * ds
+            run.iterations += rounds * di
+            return None
+        if self.n == self.mark_at:
+            self.mark = (self.probe(world), self.state(world), run.reward, run.steps, run.iterations, body)
+            self.mark_at *= 2
+        return self
+
+
 # ----- REDUCE ----------------------------------------------------------------------------
 
 
@@ -150,8 +202,10 @@ class Reducer:
         horizon: int,
         fuel: int,
         next_hole: int = 0,
+        cycles=None,
     ):
         self.world = world
+        self.cycles = cycles
         self.skills = skills
         self.alpha = alpha
         self.mask = mask
@@ -293,6 +347,7 @@ class Reducer:
     def while_(self, s: While) -> tuple[While, int]:
         before = self.bits
         body = s.body
+        watch = CycleWatch(*self.cycles) if self.cycles is not None else None
         while self.holds(s.cond):  # WHILE-T (WHILE-F ends the loop: WHILE-SKIP if never entered)
             if self.iterations >= self.fuel:
                 self.status = Status.FUEL
@@ -305,6 +360,8 @@ class Reducer:
                     return While(s.cond, body, s.pre, s.post), PRUNE
             elif sig != OK:  # WHILE-SKETCH1 / WHILE-SKETCH2: the body became a new sketch
                 return While(s.cond, body, s.pre, s.post), sig
+            if watch is not None:
+                watch = watch.boundary(self, body)
         pre, post = s.pre, s.post
         pre, post = compound_hoare_widen(pre, post, Conjunction(self.mask, before & self.mask), self.state())
         if body is s.body and pre is s.pre and post is s.post:
@@ -327,9 +384,13 @@ class Reduced:
         return self.hole is not None
 
 
-def reduce(program: Program, world, skills, alpha, mask, horizon, fuel) -> Reduced:
-    """REDUCE(sigma, epsilon): execute ``program`` from ``world``, applying the rules."""
-    r = Reducer(world, skills, alpha, mask, horizon, fuel, program.next_hole)
+def reduce(program: Program, world, skills, alpha, mask, horizon, fuel, cycles=None) -> Reduced:
+    """REDUCE(sigma, epsilon): execute ``program`` from ``world``, applying the rules.
+
+    ``cycles`` is the domain's :meth:`~pbrlang.domains.base.Domain.cycle_keys`: with
+    them, a loop that returns to an earlier state skips ahead (:class:`CycleWatch`).
+    """
+    r = Reducer(world, skills, alpha, mask, horizon, fuel, program.next_hole, cycles)
     body, sig = r.seq(program.body)
     if sig == PRUNE:
         return Reduced(None, None, None, r.reward, r.steps, world)
@@ -349,10 +410,11 @@ class _Halt(Exception):
 class _Plain:
     """The plain semantics, fast: no rewriting, alpha(sigma) computed only when a condition needs it."""
 
-    __slots__ = ("world", "skills", "alpha", "horizon", "fuel", "transparent", "steps", "iterations", "reward", "bits")
+    __slots__ = ("world", "skills", "alpha", "horizon", "fuel", "transparent", "steps", "iterations", "reward", "bits",
+                 "cycles")
 
-    def __init__(self, world, skills, alpha, horizon, fuel, transparent):
-        self.world, self.skills, self.alpha = world, skills, alpha
+    def __init__(self, world, skills, alpha, horizon, fuel, transparent, cycles=None):
+        self.world, self.skills, self.alpha, self.cycles = world, skills, alpha, cycles
         self.horizon, self.fuel, self.transparent = horizon, fuel, transparent
         self.steps = self.iterations = 0
         self.reward = 0.0
@@ -381,6 +443,7 @@ class _Plain:
             elif t is While:
                 index, positive = s.cond
                 body = s.body
+                watch = CycleWatch(*self.cycles) if self.cycles is not None else None
                 while True:
                     bits = self.bits
                     if bits is None:
@@ -391,6 +454,8 @@ class _Plain:
                         raise _Halt(Status.FUEL)
                     self.iterations += 1
                     self.seq(body)
+                    if watch is not None:
+                        watch = watch.boundary(self, body)
             elif t is If:
                 if s.pending:
                     if self.holds(s.cond) and not (self.transparent and s.options):
@@ -402,13 +467,14 @@ class _Plain:
             # Skip: nothing to do
 
 
-def run_plain(program: Program, world, skills, alpha, mask, horizon, fuel, transparent: bool = False) -> Reduced:
+def run_plain(program: Program, world, skills, alpha, mask, horizon, fuel, transparent: bool = False,
+              cycles=None) -> Reduced:
     """The plain semantics of Fig. 8 on a synthesizer program (holes stop; nothing changes).
 
     ``transparent`` runs a conditional that ACTION-LAZYBRANCH has just added (its body
     still the first hole) as if it were not there: what EVAL scores it by (see complete.py).
     """
-    r = _Plain(world, skills, alpha, horizon, fuel, transparent)
+    r = _Plain(world, skills, alpha, horizon, fuel, transparent, cycles)
     try:
         r.seq(program.body)
         status, hole = Status.FINISHED, None

@@ -343,6 +343,10 @@ def _blocked_arg(v: Any) -> str:
 # =============================================================================
 
 
+def _probe(world: KarelWorld) -> int:
+    return world.pos * 4 + world.dir
+
+
 class KarelTask(Domain):
     """Base class of the Karel tasks: env-arg parsing, reset, predicates and skills."""
 
@@ -430,6 +434,9 @@ class KarelTask(Domain):
         if name not in KarelWorld.SKILL_NAMES:
             raise KeyError(name)
         return getattr(self.world_cls, name)
+
+    def cycle_keys(self):
+        return _probe, KarelWorld.snapshot
 
     def abstraction(self) -> Callable[[KarelWorld], int]:
         # Same bits as Domain.abstraction, in one call.
