@@ -24,8 +24,10 @@ from typing import Callable
 
 from pbrlang.domains.base import Domain
 from pbrlang.runtime.outcome import Budget
-from pbrlang.synth.program import Act, Hole, Program, Skip, cost, find_pending_options, replace_hole
-from pbrlang.synth.rules import Reduced, reduce, run_plain
+from pbrlang.synth.program import (
+    Act, Hole, Program, Skip, chain_at, cost, find_pending_options, hole_path, plain_equal_outside, replace_hole,
+)
+from pbrlang.synth.rules import Reduced, reduce, resume_plain, run_plain
 
 
 @dataclass
@@ -48,6 +50,9 @@ class SearchConfig:
     """Subtracted from the reward of a run that ends by a budget (does not terminate)."""
     budget: Budget = Budget()
     eval_scope: str = "all"
+    resume_eval: bool = True
+    """EVAL a child from where its parent's run on each seed stopped, when only the
+    expanded hole differs (exact: see :class:`ParentRuns`); off re-runs every seed."""
     skip_cycles: bool = True
     """Skip the rounds of a loop that has come back to an earlier state (exact: see
     :class:`~pbrlang.synth.rules.CycleWatch`); off runs every iteration."""
@@ -96,6 +101,36 @@ def queue_priority(reward: float, structural_cost: float, config: SearchConfig) 
 
 
 
+class ParentRuns:
+    """The plain runs of a dequeued program on the training seeds, for its children's EVAL.
+
+    A child differs from its parent at the expanded hole ``??h`` and, possibly,
+    where REDUCE went on to rewrite it.  When the child agrees with the parent on
+    every statement outside ``??h`` (checked: :func:`plain_equal_outside`), its run
+    on a seed is the parent's run up to the first time that run reached ``??h``:
+    so where the parent stopped at ``??h`` the child resumes from that state, and
+    where the parent stopped elsewhere (or finished) the child's result is the
+    parent's.  Otherwise the child is run from the initial state.  Either way EVAL
+    gets exactly the reference numbers (tested against ``resume_eval = False``).
+    """
+
+    __slots__ = ("body", "hole", "path", "runs", "_program", "_chain")
+
+    def __init__(self, program: Program, hole: int, runs: dict[int, Reduced]):
+        self.body, self.hole, self.runs = program.body, hole, runs
+        self.path = hole_path(program.body, hole)
+        self._program = None
+        self._chain = None
+
+    def chain(self, program: Program) -> list | None:
+        """Where ``program`` resumes (see :func:`chain_at`), or None if it does not agree."""
+        if program is not self._program:
+            self._program = program
+            agrees = self.path is not None and plain_equal_outside(self.body, program.body, self.path)
+            self._chain = chain_at(program.body, self.path) if agrees else None
+        return self._chain
+
+
 class PBRProg:
     """PBR_Prog on one sketch, resumable: call :meth:`run` again to continue."""
 
@@ -117,6 +152,7 @@ class PBRProg:
         self.started = False
         self.solved = False
         self.stats = SearchStats()
+        self._fresh_cache: list = [None, {}]
         self.seen: set = set()
         """Programs already queued: a program reached twice (e.g. by IF-ERASE from two
         parents) has the same future, so it is searched once."""
@@ -145,15 +181,49 @@ class PBRProg:
         self.stats.evaluations += 1
         return red
 
-    def seed_reward(self, program: Program, seed_index: int) -> float:
+    def child_run(self, program: Program, seed_index: int, parent: ParentRuns) -> Reduced | None:
+        """The plain run of ``program`` from its parent's (see :class:`ParentRuns`), or None."""
+        stopped = parent.runs.get(seed_index)
+        if stopped is None:
+            return None
+        chain = parent.chain(program)
+        if chain is None:
+            return None
+        self.stats.evaluations += 1
+        if stopped.hole != parent.hole:
+            return stopped
+        red = resume_plain(program, chain, stopped, self.skills, self.alpha,
+                           self.budget.horizon, self.budget.fuel, self.cycles)
+        self.stats.steps += red.steps - stopped.steps
+        return red
+
+    def parent_runs(self, entry: "Entry") -> ParentRuns:
+        runs = {k: self.plain(entry.program, k) for k in range(len(self.seeds)) if k != entry.seed_index}
+        return ParentRuns(entry.program, entry.hole, runs)
+
+    def seed_reward(self, program: Program, seed_index: int, parent: ParentRuns | None = None) -> float:
         """A partial program's reward on one training seed (see :meth:`evaluate`)."""
-        red = self.plain(program, seed_index)
+        red = self.child_run(program, seed_index, parent) if parent is not None else None
+        if red is None:
+            red = self.plain(program, seed_index)
         r = self._reward(red)
-        if red.hole is not None and find_pending_options(program.body, red.hole):
+        if red.hole is not None and self._fresh(program, red.hole):
             r = max(r, self._reward(self.plain(program, seed_index, transparent=True)))
         return r
 
-    def evaluate(self, program: Program, known: tuple[int, float] | None = None) -> float:
+    def _fresh(self, program: Program, hole: int) -> bool:
+        """Whether ``hole`` is the body of a conditional LAZYBRANCH just added (cached per program)."""
+        key = (id(program), hole)
+        cache = self._fresh_cache
+        if cache[0] is not program:
+            cache[0], cache[1] = program, {}
+        found = cache[1].get(key)
+        if found is None:
+            found = cache[1][key] = bool(find_pending_options(program.body, hole))
+        return found
+
+    def evaluate(self, program: Program, known: tuple[int, float] | None = None,
+                 parent: ParentRuns | None = None) -> float:
         """EVAL: the program's mean reward over all N training seeds.
 
         A run stops at the first hole it reaches, with the reward collected so far.
@@ -171,7 +241,7 @@ class PBRProg:
             if known is not None and k == known[0]:
                 total += known[1]
             else:
-                total += self.seed_reward(program, k)
+                total += self.seed_reward(program, k, parent)
         return total / n
 
     def per_seed(self, program: Program) -> list[float]:
@@ -179,14 +249,15 @@ class PBRProg:
         return [self._reward(self.plain(program, k)) for k in range(len(self.seeds))]
 
     # -- the queue ---------------------------------------------------------------------
-    def push(self, red: Reduced, seed_index: int, reward: float) -> None:
+    def push(self, red: Reduced, seed_index: int, reward: float, parent: ParentRuns | None = None) -> None:
         """Queue REDUCE's program with its EVAL (computed only for a program not seen before)."""
-        key = (red.program.body, seed_index)
-        if key in self.seen:
+        before = len(self.seen)
+        self.seen.add((red.program.body, seed_index))  # hashes the program once
+        if len(self.seen) == before:
             self.stats.duplicates += 1
             return
-        self.seen.add(key)
-        entry = Entry(red.program, red.hole, self.evaluate(red.program, (seed_index, reward)), seed_index, red.steps)
+        entry = Entry(red.program, red.hole, self.evaluate(red.program, (seed_index, reward), parent), seed_index,
+                      red.steps)
         priority = queue_priority(entry.reward, cost(entry.program.body), self.config)
         # Ties (common: rewards are sparse) go to the program that got further on its
         # seed, then to the oldest entry; the paper leaves tie-breaking open.
@@ -278,6 +349,7 @@ class PBRProg:
                 self.best, self.best_reward = entry.program, entry.reward
             if entry.hole is None:  # line 11: complete programs are not expanded
                 continue
+            parent = self.parent_runs(entry) if self.config.resume_eval and len(self.seeds) > 1 else None
             for candidate in self.expansions(entry.program, entry.hole):  # lines 12-13
                 self.stats.candidates += 1
                 red = self.reduce(candidate, entry.seed_index)  # lines 14-15
@@ -295,7 +367,7 @@ class PBRProg:
                     # it is not queued (or EVALed); only "best so far" could have used it.
                     self.stats.dead += 1
                     continue
-                self.push(red, entry.seed_index, r)
+                self.push(red, entry.seed_index, r, parent)
             now = time.perf_counter()
             if progress is not None and now - last_report > 0.1:
                 last_report = now

@@ -101,26 +101,35 @@ def replace_hole(stmts: tuple, hole_id: int, new: tuple, cond: Lit | None = None
     """``stmts`` with hole ``hole_id`` replaced by the statements ``new``.
 
     ``cond`` re-chooses the condition of the pending ``if`` whose first hole it is
-    (the alternatives ACTION-LAZYBRANCH offered).
+    (the alternatives ACTION-LAZYBRANCH offered).  Blocks without the hole are
+    returned as they are (shared, not copied).
     """
-    out = []
-    for s in stmts:
+    out = None
+    for i, s in enumerate(stmts):
         t = type(s)
-        if t is Hole and s.id == hole_id:
-            out.extend(new)
+        if t is Hole:
+            if s.id != hole_id:
+                continue
+            rep: tuple = new
         elif t is While:
-            out.append(While(s.cond, replace_hole(s.body, hole_id, new, cond), s.pre, s.post))
+            body = replace_hole(s.body, hole_id, new, cond)
+            if body is s.body:
+                continue
+            rep = (While(s.cond, body, s.pre, s.post),)
         elif t is If:
             if s.options and s.then == (Hole(hole_id),):
-                out.append(If(cond if cond is not None else s.cond, new, s.orelse, s.pending, (), s.pre, s.post))
+                rep = (If(cond if cond is not None else s.cond, new, s.orelse, s.pending, (), s.pre, s.post),)
             else:
-                out.append(
-                    If(s.cond, replace_hole(s.then, hole_id, new, cond), replace_hole(s.orelse, hole_id, new, cond),
-                       s.pending, s.options, s.pre, s.post)
-                )
+                then = replace_hole(s.then, hole_id, new, cond)
+                orelse = replace_hole(s.orelse, hole_id, new, cond)
+                if then is s.then and orelse is s.orelse:
+                    continue
+                rep = (If(s.cond, then, orelse, s.pending, s.options, s.pre, s.post),)
         else:
-            out.append(s)
-    return tuple(out)
+            continue
+        out = stmts[:i] + rep + stmts[i + 1 :]
+        return out  # hole ids are unique: nothing else to replace
+    return stmts
 
 
 def find_pending_options(stmts: tuple, hole_id: int) -> tuple[Lit, ...]:
@@ -260,3 +269,79 @@ def from_ast(prog: A.Program, sig: Signature) -> Program:
 
     body = conv(prog.body)
     return Program(body, max(used, default=-1) + 1)
+
+
+# ----- positions (for resuming a run where a parent program stopped) -----------------
+
+
+def hole_path(stmts: tuple, hole_id: int) -> list[tuple[int, int]] | None:
+    """Where hole ``hole_id`` is: ``(index, part)`` pairs from the outside in; part 0 is
+    a loop body or a then-branch, 1 an else-branch, -1 the hole itself."""
+    for i, s in enumerate(stmts):
+        t = type(s)
+        if t is Hole and s.id == hole_id:
+            return [(i, -1)]
+        if t is While:
+            sub = hole_path(s.body, hole_id)
+            if sub:
+                return [(i, 0), *sub]
+        elif t is If:
+            for part, block in ((0, s.then), (1, s.orelse)):
+                sub = hole_path(block, hole_id)
+                if sub:
+                    return [(i, part), *sub]
+    return None
+
+
+def chain_at(stmts: tuple, path: list[tuple[int, int]]) -> list[tuple[tuple, int]]:
+    """The ``(stmts, index)`` of each block on ``path`` (what a resumed run continues)."""
+    chain = []
+    for i, part in path:
+        chain.append((stmts, i))
+        if part >= 0:
+            s = stmts[i]
+            stmts = s.body if type(s) is While else (s.then if part == 0 else s.orelse)
+    return chain
+
+
+def plain_equal(x, y) -> bool:
+    """Same plain semantics (annotations and LAZYBRANCH options ignored)."""
+    if x is y:
+        return True
+    t = type(x)
+    if t is not type(y):
+        return False
+    if t is Act:
+        return x.name == y.name and x.args == y.args
+    if t is While:
+        return x.cond == y.cond and plain_equal_seq(x.body, y.body)
+    if t is If:
+        return (x.cond == y.cond and x.pending == y.pending
+                and plain_equal_seq(x.then, y.then) and plain_equal_seq(x.orelse, y.orelse))
+    return x == y
+
+
+def plain_equal_seq(a: tuple, b: tuple) -> bool:
+    return a is b or (len(a) == len(b) and all(plain_equal(x, y) for x, y in zip(a, b)))
+
+
+def plain_equal_outside(a: tuple, b: tuple, path: list[tuple[int, int]]) -> bool:
+    """``b`` is ``a`` with only the hole at ``path`` replaced (by any statements):
+    every other statement has the same plain semantics."""
+    i, part = path[0]
+    if part == -1:
+        tail = len(a) - i - 1
+        return (len(b) >= i + tail and plain_equal_seq(a[:i], b[:i])
+                and plain_equal_seq(a[i + 1 :], b[len(b) - tail :]))
+    if len(a) != len(b) or not plain_equal_seq(a[:i], b[:i]) or not plain_equal_seq(a[i + 1 :], b[i + 1 :]):
+        return False
+    x, y = a[i], b[i]
+    if type(x) is not type(y) or x.cond != y.cond:
+        return False
+    if type(x) is While:
+        return plain_equal_outside(x.body, y.body, path[1:])
+    if x.pending != y.pending:
+        return False
+    if part == 0:
+        return plain_equal_seq(x.orelse, y.orelse) and plain_equal_outside(x.then, y.then, path[1:])
+    return plain_equal_seq(x.then, y.then) and plain_equal_outside(x.orelse, y.orelse, path[1:])

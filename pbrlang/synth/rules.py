@@ -372,11 +372,12 @@ class Reducer:
 class Reduced:
     """The result of REDUCE: the new program (None if pruned) and where execution ended."""
 
-    __slots__ = ("program", "status", "hole", "reward", "steps", "world")
+    __slots__ = ("program", "status", "hole", "reward", "steps", "world", "iterations")
 
-    def __init__(self, program, status, hole, reward, steps, world):
+    def __init__(self, program, status, hole, reward, steps, world, iterations=0):
         self.program, self.status, self.hole, self.reward, self.steps, self.world = (
             program, status, hole, reward, steps, world)
+        self.iterations = iterations
 
     @property
     def partial(self) -> bool:
@@ -441,21 +442,7 @@ class _Plain:
                 if world.done:
                     raise _Halt(Status.TERMINATED)
             elif t is While:
-                index, positive = s.cond
-                body = s.body
-                watch = CycleWatch(*self.cycles) if self.cycles is not None else None
-                while True:
-                    bits = self.bits
-                    if bits is None:
-                        bits = self.bits = self.alpha(self.world)
-                    if bool(bits >> index & 1) != positive:
-                        break
-                    if self.iterations >= self.fuel:
-                        raise _Halt(Status.FUEL)
-                    self.iterations += 1
-                    self.seq(body)
-                    if watch is not None:
-                        watch = watch.boundary(self, body)
+                self.loop(s)
             elif t is If:
                 if s.pending:
                     if self.holds(s.cond) and not (self.transparent and s.options):
@@ -465,6 +452,36 @@ class _Plain:
             elif t is Hole:
                 raise _Halt(Status.HOLE, s.id)
             # Skip: nothing to do
+
+    def loop(self, s: While) -> None:
+        """WHILE-T / WHILE-F: iterate while the condition holds (checked first)."""
+        index, positive = s.cond
+        body = s.body
+        watch = CycleWatch(*self.cycles) if self.cycles is not None else None
+        while True:
+            bits = self.bits
+            if bits is None:
+                bits = self.bits = self.alpha(self.world)
+            if bool(bits >> index & 1) != positive:
+                break
+            if self.iterations >= self.fuel:
+                raise _Halt(Status.FUEL)
+            self.iterations += 1
+            self.seq(body)
+            if watch is not None:
+                watch = watch.boundary(self, body)
+
+    def resume(self, chain: list) -> None:
+        """Go on from a position: ``chain`` holds ``(stmts, i)`` from the outermost
+        sequence inwards, each ``stmts[i]`` enclosing the next; execution starts at
+        the innermost ``stmts[i]`` and then finishes every enclosing block and loop."""
+        stmts, i = chain[-1]
+        self.seq(stmts[i:])
+        for stmts, i in reversed(chain[:-1]):
+            s = stmts[i]
+            if type(s) is While:
+                self.loop(s)
+            self.seq(stmts[i + 1 :])
 
 
 def run_plain(program: Program, world, skills, alpha, mask, horizon, fuel, transparent: bool = False,
@@ -480,4 +497,23 @@ def run_plain(program: Program, world, skills, alpha, mask, horizon, fuel, trans
         status, hole = Status.FINISHED, None
     except _Halt as h:
         status, hole = h.status, h.hole
-    return Reduced(program, status, hole, r.reward, r.steps, world)
+    return Reduced(program, status, hole, r.reward, r.steps, world, r.iterations)
+
+
+def resume_plain(program: Program, chain: list, stopped: Reduced, skills, alpha, horizon, fuel, cycles=None) -> Reduced:
+    """The plain run of ``program`` from where ``stopped`` (another program's run) halted.
+
+    ``stopped`` halted at a hole whose position ``chain`` gives in ``program`` (see
+    :meth:`_Plain.resume`); ``program`` must agree with the stopped program on every
+    statement that run executed (:func:`~pbrlang.synth.program.plain_equal_outside`).
+    Then the result is exactly that of running ``program`` from the initial state.
+    """
+    world = stopped.world.copy()
+    r = _Plain(world, skills, alpha, horizon, fuel, False, cycles)
+    r.reward, r.steps, r.iterations = stopped.reward, stopped.steps, stopped.iterations
+    try:
+        r.resume(chain)
+        status, hole = Status.FINISHED, None
+    except _Halt as h:
+        status, hole = h.status, h.hole
+    return Reduced(program, status, hole, r.reward, r.steps, world, r.iterations)

@@ -71,3 +71,26 @@ def test_validation_seeds_supply_counterexamples():
     expected = next(seed for seed in list(s.validation) if seed not in solved)
     assert s._counterexample() == expected
     assert expected not in s.validation  # each validation seed is used once
+
+
+def _search_trace(task_file: str, seed: int, budget: int, **config):
+    import dataclasses
+
+    from pbrlang.synth.task import load_task
+
+    task = load_task(Path(__file__).parents[2] / "tasks" / "karel" / f"{task_file}.toml")
+    domain = make(task.env, **task.env_args)
+    cfg = dataclasses.replace(driver.configure(task, domain, seed), **config)
+    s = PBRProg(domain, driver.sketch_program(task.sketch, domain), cfg)
+    res = s.run(max_candidates=budget)
+    return res.status, res.program, res.train_reward, s.stats.candidates, s.stats.duplicates, len(s.queue), \
+        sorted(e[:3] for e in s.queue)
+
+
+def test_resumed_eval_and_cycle_skipping_give_the_reference_search():
+    """EVAL from parents' stopped runs and skipped loop cycles change nothing but speed:
+    the same queue (priorities, order), the same program, the same counts."""
+    for task, seed, budget in (("cleanhouse", 0, 3000), ("harvester", 1, 2000), ("maze", 2, 2000), ("topoff", 0, 2000)):
+        fast = _search_trace(task, seed, budget)
+        reference = _search_trace(task, seed, budget, resume_eval=False, skip_cycles=False)
+        assert fast == reference, task
