@@ -229,8 +229,9 @@ class Reducer:
     # -- actions ----------------------------------------------------------------------
     def action(self, c: Act) -> tuple[object, int]:
         bits = self.bits
-        branch = action_lazybranch(c, bits, self.next_hole)
-        if branch is not None:
+        pre = c.pre
+        if pre is not None and (bits ^ pre.value) & pre.care:  # phi(sigma) fails: ACTION-LAZYBRANCH
+            branch = action_lazybranch(c, bits, self.next_hole)
             self.next_hole += 1
             self.hole = branch.then[0].id
             return branch, STOP
@@ -247,10 +248,12 @@ class Reducer:
         self.steps += 1
         after_bits = self.alpha(world)
         self.bits = after_bits
-        if c.pre is None:
+        if pre is None:
             c = action_hoare(c, Conjunction(self.mask, bits & self.mask), self.state())
-        elif not action_monitor(c, after_bits):
-            c = action_widen(c, self.state())
+        else:
+            post = c.post
+            if post is None or (after_bits ^ post.value) & post.care:  # ACTION-MONITOR fails
+                c = action_widen(c, self.state())
         if world.done:
             self.status = Status.TERMINATED
             return c, END
