@@ -63,6 +63,9 @@ class _Enumerator:
             out.append((r, red.hole))
         return out
 
+    def per_seed(self, program: Program) -> list[float]:
+        return [r for r, _ in self.episodes(program)]
+
     def consider(self, program: Program, rewards: list[float]) -> None:
         """Keep the best program; solved when every training seed reaches the threshold."""
         mean = sum(rewards) / len(rewards)

@@ -61,13 +61,29 @@ def leaf_search(domain: Domain, leaf: tuple, config: SearchConfig, low: str):
     raise ValueError(f"unknown low-level search {low!r}; have {', '.join(LOW_LEVEL)}")
 
 
+def leaf_quality(search, result) -> float:
+    """q: the mean reward the leaf's best program actually gets on the training seeds.
+
+    For a solved leaf that is its EVAL; otherwise the program's literal runs (stopping
+    at holes), not EVAL's optimistic score of a fresh conditional, which can reach the
+    threshold on every seed with no program that does (seen on DoorKey), and would
+    then draw the whole tree to that leaf.
+    """
+    if result.status == "solved":
+        return result.train_reward
+    if result.train_reward == float("-inf"):
+        return NO_REWARD
+    rewards = search.per_seed(result.program)
+    return sum(rewards) / len(rewards)
+
+
 def simulate_leaf(searches: dict, domain: Domain, config: SearchConfig, low: str, leaf: tuple, candidates: int) -> LeafReport:
     """One simulation: create or resume the leaf's search for ``candidates`` more candidates."""
     search = searches.get(leaf)
     if search is None:
         search = searches[leaf] = leaf_search(domain, leaf, config, low)
     result = search.run(max_candidates=candidates)
-    quality = result.train_reward if result.train_reward != float("-inf") else NO_REWARD
+    quality = leaf_quality(search, result)
     return LeafReport(leaf, quality, result.status, result.program, tuple(search.seeds), dataclasses.replace(result.stats))
 
 
