@@ -1,5 +1,5 @@
 # Two entry points, each setting up what is missing on first use:
-#   make run   - run the built-in default: the Harvester program on karel-harvester, 1000 seeds
+#   make run   - the built-in default: synthesize a Harvester program with PBR, evaluated on 1000 seeds
 #   make test  - the test suite (what CI runs)
 PYTHON ?= python3
 VENV   ?= .venv
@@ -14,7 +14,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 run: $(STAMP)
-	$(BIN)/pbrlang run programs/karel/harvester.pbr --env karel-harvester --seeds 1000
+	$(BIN)/pbrlang synth tasks/karel/harvester.toml --no-sketch --out out/karel
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
@@ -22,6 +22,7 @@ test: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python benchmarks/interpreter_speed.py
 	$(BIN)/python benchmarks/sket_prog.py --trials 5
+	$(BIN)/pbrlang bench karel --tables 1,2,4 --methods pbr --trials 3 --budget 120 --out out/bench/pbr
 
 fmt: $(STAMP)
 	$(BIN)/pbrlang fmt programs

@@ -388,6 +388,9 @@ def cmd_synth(a: argparse.Namespace) -> int:
             f"eval reward {r['eval_reward']:.4f} over {task.eval_seeds} seeds, success {r['eval_success_rate']:.1%}; "
             f"{r['candidates']:,} candidates, {r['simulator_steps']:,} steps, {r['wall_time_s']:.2f} s"
         )
+        if r.get("sketch_found"):
+            out.print(f"{r['method_label']}: sketch {r['sketch_found']} after {r['mcts_iterations']:,} MCTS iterations"
+                      if "mcts_iterations" in r else f"{r['method_label']}: sketch {r['sketch_found']}", markup=False)
         out.print(f"wrote {prog_path} and {json_path}", markup=False)
     if stop["signal"] is not None:
         err.print("interrupted: the best program so far and its record are written")
