@@ -66,10 +66,6 @@ class Node:
         self.dead = False
         """No simulation under this node can improve any more (exhausted leaf searches)."""
 
-    @property
-    def mean(self) -> float:
-        return self.total / self.visits if self.visits else 0.0
-
     def uct(self, parent_visits: int, cp: float) -> float:
         n = self.visits + self.virtual
         if n == 0:

@@ -88,12 +88,8 @@ def nearest_leaf(sketch: tuple) -> tuple:
 
 
 def loops(sketch: tuple) -> int:
+    """The number of loops: a sketch's structural cost (holes cost nothing)."""
     return sum(1 + loops(s.body) for s in sketch if type(s) is While)
-
-
-def cost(sketch: tuple) -> int:
-    """Structural cost of a sketch: one per loop (holes cost nothing)."""
-    return loops(sketch)
 
 
 def to_program(leaf: tuple) -> Program:

@@ -225,6 +225,8 @@ def load_task(path: str | Path) -> Task:
     for k in ("train_seeds", "eval_seeds", "max_candidates", "sim_candidates", "mcts_batch"):
         if k in values and values[k] < 1:
             raise _err(path, source, k, f"{k!r} must be at least 1")
+    if values.get("max_loops", 0) < 0:
+        raise _err(path, source, "max_loops", "'max_loops' must be at least 0")
     values.setdefault("name", Path(path).stem)
     return Task(path=path, **values)
 

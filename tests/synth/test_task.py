@@ -36,6 +36,11 @@ def test_good_task(tmp_path):
     assert task.predicate_mask(sig) == 0b1001
 
 
+def test_mcts_keys(tmp_path):
+    task = load_task(write(tmp_path, 'env = "karel-harvester"\ncp = 1\nsim_candidates = 50\nleading_hole = true\ncost_only = true\n'))
+    assert (task.cp, task.sim_candidates, task.leading_hole, task.cost_only, task.max_loops) == (1, 50, True, True, 3)
+
+
 @pytest.mark.parametrize(
     "text, fragments",
     [
@@ -46,6 +51,9 @@ def test_good_task(tmp_path):
         ('sketch = "??C"\n', ["missing key 'env'"]),
         ('env = "karel-harvester"\nsketch = \n', ["t.toml:2", "TOML syntax error"]),
         ('env = "karel-harvester"\nactions = ["move", 3]\n', ["list of strings"]),
+        ('env = "karel-harvester"\nleading_hole = 1\n', ["t.toml:2:1", "'leading_hole' must be true or false"]),
+        ('env = "karel-harvester"\nmcts_batch = 0\n', ["'mcts_batch' must be at least 1"]),
+        ('env = "karel-harvester"\nmax_loops = -1\n', ["'max_loops' must be at least 0"]),
     ],
 )
 def test_bad_task_files(tmp_path, text, fragments):
