@@ -171,7 +171,9 @@ def _cells(data: dict, v: Variant, name: str, s: BenchSettings) -> list[dict]:
 def _mean_std(xs: list[float]) -> str:
     if not xs:
         return "-"
-    return f"{statistics.fmean(xs):.2f} ({statistics.pstdev(xs) if len(xs) > 1 else 0.0:.2f})"
+    if len(xs) == 1:
+        return f"{xs[0]:.2f}"
+    return f"{statistics.fmean(xs):.2f} ({statistics.pstdev(xs):.2f})"
 
 
 def _time_cell(runs: list[dict], budget: float) -> str:
@@ -181,7 +183,9 @@ def _time_cell(runs: list[dict], budget: float) -> str:
     if not ok:
         return f">{budget:g}s"
     times = [r["search_time_s"] for r in runs]
-    cell = f"{statistics.fmean(times):.2f} ({statistics.pstdev(times) if len(times) > 1 else 0.0:.2f}); median {statistics.median(times):.2f}"
+    if len(times) == 1:
+        return f"{times[0]:.2f}"
+    cell = f"{statistics.fmean(times):.2f} ({statistics.pstdev(times):.2f}); median {statistics.median(times):.2f}"
     if len(ok) < len(runs):
         cell += f"; {len(ok)}/{len(runs)} at 1.0"
     return cell
@@ -193,8 +197,8 @@ def render(data: dict, s: BenchSettings) -> str:
         "",
         f"Machine: {data.get('machine', '?')}. Date: {data.get('date', '?')}. Trials per cell: {s.trials} "
         f"(run seeds 0..{s.trials - 1}); evaluation over seeds 0..{s.eval_seeds - 1}; time budget {s.budget:g} s per run.",
-        "Reward: mean (std) over trials of the program's mean reward over the evaluation seeds. "
-        f"Time: search seconds, mean (std) and median over trials; >{s.budget:g}s: no trial reached 1.0.",
+        "Reward: the program's mean reward over the evaluation seeds; mean (std) over trials. "
+        f"Time: search seconds; mean (std) and median over trials; >{s.budget:g}s: no trial reached 1.0.",
         "",
     ]
     tasks = list(s.tasks)
