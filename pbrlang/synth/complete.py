@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 from pbrlang.domains.base import Domain
+from pbrlang.gcpause import paused_gc
 from pbrlang.runtime.outcome import Budget
 from pbrlang.synth.program import (
     Act, Hole, Program, Skip, chain_at, cost, find_pending_options, hole_path, plain_equal_outside, replace_hole,
@@ -325,6 +326,10 @@ class PBRProg:
         should_stop: Callable[[], bool] | None = None,
     ) -> ProgResult:
         """Search until solved or a budget is reached; budgets count from this call."""
+        with paused_gc():
+            return self._run(time_budget, max_candidates, progress, should_stop)
+
+    def _run(self, time_budget, max_candidates, progress, should_stop) -> ProgResult:
         start = time.perf_counter()
         deadline = None if time_budget is None else start + time_budget
         cand_limit = None if max_candidates is None else self.stats.candidates + max_candidates

@@ -16,6 +16,7 @@ from typing import Callable
 
 from pbrlang.domains.base import Domain
 from pbrlang.fileio import write_atomic
+from pbrlang.gcpause import paused_gc
 from pbrlang.lang.parser import parse
 from pbrlang.lang.printer import print_program
 from pbrlang.parallel import PoolLeaves, evaluator
@@ -138,6 +139,10 @@ class Search:
             raise SketchError(f"unknown method {method!r}; have {', '.join(METHODS)}")
 
     def run(self, progress, should_stop) -> tuple[ProgResult, dict]:
+        with paused_gc():
+            return self._run(progress, should_stop)
+
+    def _run(self, progress, should_stop) -> tuple[ProgResult, dict]:
         t = self.task
         try:
             if self.mcts is None:

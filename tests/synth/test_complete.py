@@ -94,3 +94,12 @@ def test_resumed_eval_and_cycle_skipping_give_the_reference_search():
         fast = _search_trace(task, seed, budget)
         reference = _search_trace(task, seed, budget, resume_eval=False, skip_cycles=False)
         assert fast == reference, task
+
+
+def test_search_pauses_the_cyclic_collector_and_restores_it():
+    import gc
+
+    domain, s = search(fourcorners())
+    seen = []
+    s.run(max_candidates=50, progress=lambda _: seen.append(gc.isenabled()))
+    assert seen and not any(seen) and gc.isenabled()
