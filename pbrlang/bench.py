@@ -16,9 +16,11 @@ from __future__ import annotations
 
 import datetime
 import json
+import multiprocessing as mp
 import platform
 import statistics
 import time
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
@@ -96,6 +98,21 @@ def _task(name: str, v: Variant, s: BenchSettings):
     return with_overrides(t, **changes)
 
 
+def _synthesize(name: str, v: Variant, s: BenchSettings, trial: int) -> dict:
+    task = _task(name, v, s)
+    domain = make(task.env, **task.env_args)
+    return driver.synthesize(task, domain, task.sketch if v.use_sketch else None, trial,
+                             method=v.method, workers=s.workers).record
+
+
+def _isolated(fn, *args):
+    """Run ``fn`` in a fresh child process, as ``pbrlang synth`` would run: a long-lived
+    process grows a heap that slowed CleanHouse's search by a quarter."""
+    ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
+    with ProcessPoolExecutor(1, mp_context=ctx) as pool:
+        return pool.submit(fn, *args).result()
+
+
 def run_key(v: Variant, task: str, trial: int, s: BenchSettings) -> str:
     return f"{v.key()}|{task}|trial={trial}|budget={s.budget:g}|eval={s.eval_seeds}"
 
@@ -116,12 +133,8 @@ def bench_karel(s: BenchSettings, log: Callable[[str], None] = print) -> dict:
                 key = run_key(v, name, trial, s)
                 if key in data["runs"]:
                     continue
-                task = _task(name, v, s)
-                domain = make(task.env, **task.env_args)
                 t0 = time.perf_counter()
-                syn = driver.synthesize(task, domain, task.sketch if v.use_sketch else None, trial,
-                                        method=v.method, workers=s.workers)
-                r = syn.record
+                r = _isolated(_synthesize, name, v, s, trial)
                 data["runs"][key] = {k: r.get(k) for k in (
                     "task", "method", "method_label", "seed", "status", "search_time_s", "wall_time_s", "candidates",
                     "train_reward", "eval_reward", "eval_std", "sketch_found", "program", "lambda")}
