@@ -46,3 +46,16 @@ register(
     f"{_KAREL}:DoorKey",
     summary="Karel: pick the key, pass the door, put it on the target (HPRL, 8x8)",
 )
+
+_MG = "pbrlang.domains.minigrid.tasks"
+for _id, _cls, _summary in (
+    ("minigrid-findobject", "FindObject", "MiniGrid: reach the goal in one room (curriculum step 1, 8x8)"),
+    ("minigrid-crossing", "Crossing", "MiniGrid SimpleCrossing: reach the goal through a gap in a wall (9x9)"),
+    ("minigrid-lavacrossing", "LavaCrossing", "MiniGrid LavaCrossing: reach the goal across a lava river (9x9)"),
+    ("minigrid-multiroom-open", "OpenMultiRoom", "MiniGrid MultiRoom with open doors (curriculum step)"),
+    ("minigrid-multiroom", "MultiRoom", "MiniGrid MultiRoom: open the doors through 2 rooms to the goal"),
+    ("minigrid-lockedroom", "LockedRoom", "MiniGrid LockedRoom: fetch the key, unlock the goal's room (19x19)"),
+    ("minigrid-doorkey", "DoorKey", "MiniGrid DoorKey: key, locked door, goal (8x8)"),
+    ("minigrid-unlockpickup", "UnlockPickup", "MiniGrid UnlockPickup: unlock the door, pick up the box"),
+):
+    register(_id, f"{_MG}:{_cls}", summary=_summary)

@@ -1,0 +1,1 @@
+"""MiniGrid tasks on the Farama ``minigrid`` package (paper §5.2)."""

@@ -1,0 +1,329 @@
+"""MiniGrid tasks (paper §5.2, eq. 9, Fig. 20) on the Farama ``minigrid`` package.
+
+The world is MiniGrid's own environment object; every skill is one
+``env.step`` of MiniGrid's dynamics, and predicates read its grid, so programs
+run against the real simulator.
+
+Predicates look at the three cells around the agent: ``present(o)`` the cell
+in front (where ``pickUp`` and ``toggle`` act), ``leftIs(o)`` / ``rightIs(o)``
+the cells beside it; ``frontIsClear()`` etc. hold where ``move`` would enter
+the cell (empty, an open door, the goal) and never for lava.  Objects: the goal,
+doors (``door`` any, ``closedDoor`` closed and unlocked, ``lockedDoor``), keys,
+boxes, balls, lava and walls.
+
+Reward: a skill call returns 1.0 when it completes the task (reaching the goal;
+in UnlockPickup, picking up the box), as the paper counts success; MiniGrid's
+own time-discounted reward is kept as ``world.raw_reward``.
+"""
+
+from __future__ import annotations
+
+import copy
+from typing import Any, Callable
+
+from pbrlang.domains.base import BadEnvArg, Domain, PredicateSig, Signature, SkillSig
+
+OBJECTS = ("goal", "door", "closedDoor", "lockedDoor", "key", "box", "ball", "lava", "wall")
+
+MINIGRID_SIGNATURE = Signature(
+    types=(("Object", OBJECTS),),
+    predicates=(
+        PredicateSig("present", ("Object",)),
+        PredicateSig("leftIs", ("Object",)),
+        PredicateSig("rightIs", ("Object",)),
+        PredicateSig("frontIsClear"),
+        PredicateSig("leftIsClear"),
+        PredicateSig("rightIsClear"),
+    ),
+    skills=(
+        SkillSig("move"),
+        SkillSig("turnLeft"),
+        SkillSig("turnRight"),
+        SkillSig("pickUp", ("Object",)),
+        SkillSig("put", ("Object",)),
+        SkillSig("toggle"),
+    ),
+)
+
+# MiniGrid's action numbers (minigrid.core.actions.Actions); DONE does nothing but
+# take a step: what pickUp(o) / put(o) do when o is not in front / not carried.
+LEFT, RIGHT, FORWARD, PICKUP, DROP, TOGGLE, DONE = range(7)
+
+
+class MiniGridWorld:
+    """One episode: MiniGrid's environment plus the episode's bookkeeping."""
+
+    __slots__ = ("env", "done", "success", "raw_reward")
+
+    def __init__(self, env):
+        self.env = env
+        self.done = False
+        self.success = False
+        self.raw_reward = 0.0
+
+    def copy(self) -> "MiniGridWorld":
+        new = MiniGridWorld(copy.deepcopy(self.env))
+        new.done, new.success, new.raw_reward = self.done, self.success, self.raw_reward
+        return new
+
+    def step(self, action: int) -> float:
+        _, reward, terminated, truncated, _ = self.env.step(action)
+        self.raw_reward += float(reward)
+        gained = 0.0
+        if terminated and reward > 0 and not self.success:
+            self.success, gained = True, 1.0
+        # MiniGrid's truncation at max_steps is the domain's horizon: the interpreter
+        # ends the run there as a budget stop, so only termination sets done.
+        self.done = bool(terminated)
+        return gained
+
+    def cell(self, offset: str):
+        """The object in front of (``front``), left of or right of the agent, or None."""
+        env = self.env
+        x, y = env.agent_pos
+        dx, dy = env.dir_vec
+        if offset == "front":
+            cx, cy = x + dx, y + dy
+        elif offset == "left":
+            cx, cy = x + dy, y - dx
+        else:
+            cx, cy = x - dy, y + dx
+        if not (0 <= cx < env.width and 0 <= cy < env.height):
+            return "wall"
+        return env.grid.get(cx, cy)
+
+    def snapshot(self) -> tuple:
+        """Everything the future depends on (agent pose, carried object, the grid)."""
+        env = self.env
+        carrying = env.carrying
+        return (
+            tuple(env.agent_pos), env.agent_dir, env.step_count,
+            None if carrying is None else (carrying.type, carrying.color),
+            env.grid.encode().tobytes(), self.done, self.success,
+        )
+
+
+def _is(obj, name: str) -> bool:
+    if obj is None:
+        return False
+    if obj == "wall":
+        return name == "wall"
+    t = obj.type
+    if name == "door":
+        return t == "door"
+    if name == "closedDoor":
+        return t == "door" and not obj.is_open and not obj.is_locked
+    if name == "lockedDoor":
+        return t == "door" and obj.is_locked
+    return t == name
+
+
+def _clear(obj) -> bool:
+    if obj is None:
+        return True
+    if obj == "wall" or obj.type == "lava":
+        return False
+    return obj.can_overlap()
+
+
+def _no_observation():
+    return None
+
+
+def _probe(world: MiniGridWorld) -> tuple:
+    env = world.env
+    return (tuple(env.agent_pos), env.agent_dir)
+
+
+class MiniGridTask(Domain):
+    """A MiniGrid task: an environment class and its settings."""
+
+    signature = MINIGRID_SIGNATURE
+    ARGS: tuple[str, ...] = ()
+    """Env args this task takes (besides ``max_steps``, MiniGrid's episode length)."""
+    CACHE = 512
+    """Initial states kept (seed -> state); a reset copies one."""
+
+    def __init__(self, **env_args: Any):
+        unknown = sorted(set(env_args) - set(self.ARGS) - {"max_steps"})
+        if unknown:
+            raise BadEnvArg(f"unknown env arg {unknown[0]!r}; {self.id or type(self).__name__} takes: "
+                            f"{', '.join(sorted(set(self.ARGS) | {'max_steps'}))}")
+        for k, v in env_args.items():
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise BadEnvArg(f"env arg {k}={v!r} must be a positive integer")
+        self.settings = env_args
+        self.horizon = self.make_env(**env_args).max_steps
+        self._starts: dict[int, MiniGridWorld] = {}
+
+    def make_env(self, **env_args):
+        raise NotImplementedError
+
+    # -- Domain interface -----------------------------------------------------------
+    def reset(self, seed: int) -> MiniGridWorld:
+        """A fresh episode for ``seed``: an independent copy of the seed's initial state."""
+        start = self._starts.get(seed)
+        if start is None:
+            env = self.make_env(**self.settings)
+            env.reset(seed=seed)
+            env.gen_obs = _no_observation  # programs read the grid, not the agent's view
+            if len(self._starts) >= self.CACHE:
+                self._starts.pop(next(iter(self._starts)))
+            start = self._starts[seed] = MiniGridWorld(env)
+        return start.copy()
+
+    def predicate(self, name: str) -> Callable[..., bool]:
+        if name == "present":
+            return lambda w, o: _is(w.cell("front"), o)
+        if name == "leftIs":
+            return lambda w, o: _is(w.cell("left"), o)
+        if name == "rightIs":
+            return lambda w, o: _is(w.cell("right"), o)
+        if name == "frontIsClear":
+            return lambda w: _clear(w.cell("front"))
+        if name == "leftIsClear":
+            return lambda w: _clear(w.cell("left"))
+        if name == "rightIsClear":
+            return lambda w: _clear(w.cell("right"))
+        raise KeyError(name)
+
+    def skill(self, name: str) -> Callable[..., float]:
+        if name == "move":
+            return lambda w: w.step(FORWARD)
+        if name == "turnLeft":
+            return lambda w: w.step(LEFT)
+        if name == "turnRight":
+            return lambda w: w.step(RIGHT)
+        if name == "toggle":
+            return lambda w: w.step(TOGGLE)
+        if name == "pickUp":
+            # picks up only the named object; otherwise the step passes doing nothing
+            return lambda w, o: w.step(PICKUP if _is(w.cell("front"), o) else DONE)
+        if name == "put":
+            return lambda w, o: w.step(DROP if _is(w.env.carrying, o) else DONE)
+        raise KeyError(name)
+
+    def cycle_keys(self):
+        return _probe, MiniGridWorld.snapshot
+
+    def is_success(self, world: MiniGridWorld, total_reward: float) -> bool:
+        return world.success
+
+    def render_text(self, world: MiniGridWorld) -> str:
+        return world.env.pprint_grid()
+
+    def render_rgb(self, world: MiniGridWorld):
+        return world.env.get_frame(highlight=False)
+
+
+# ----- the tasks ---------------------------------------------------------------------------
+
+
+class Crossing(MiniGridTask):
+    """SimpleCrossing: reach the goal across walls with one gap each (MiniGrid-SimpleCrossingS9N1)."""
+
+    ARGS = ("size", "num_crossings")
+
+    def make_env(self, size=9, num_crossings=1, max_steps=None):
+        from minigrid.core.world_object import Wall
+        from minigrid.envs.crossing import CrossingEnv
+
+        return CrossingEnv(size=size, num_crossings=num_crossings, obstacle_type=Wall, max_steps=max_steps)
+
+
+class LavaCrossing(MiniGridTask):
+    """LavaCrossing: reach the goal across lava rivers; lava ends the episode (MiniGrid-LavaCrossingS9N1)."""
+
+    ARGS = ("size", "num_crossings")
+
+    def make_env(self, size=9, num_crossings=1, max_steps=None):
+        from minigrid.core.world_object import Lava
+        from minigrid.envs.crossing import CrossingEnv
+
+        return CrossingEnv(size=size, num_crossings=num_crossings, obstacle_type=Lava, max_steps=max_steps)
+
+
+class MultiRoom(MiniGridTask):
+    """MultiRoom: rooms in a chain joined by closed doors; the goal is in the last (MiniGrid-MultiRoom-N2-S4)."""
+
+    ARGS = ("num_rooms", "max_room_size")
+    OPEN_DOORS = False
+
+    def make_env(self, num_rooms=2, max_room_size=4, max_steps=None):
+        from minigrid.envs.multiroom import MultiRoomEnv
+
+        open_doors = self.OPEN_DOORS
+
+        class Env(MultiRoomEnv):
+            def _gen_grid(self, width, height):
+                super()._gen_grid(width, height)
+                if open_doors:  # the door-less curriculum step: every door stands open
+                    for obj in self.grid.grid:
+                        if obj is not None and obj.type == "door":
+                            obj.is_open = True
+
+        kwargs = {} if max_steps is None else {"max_steps": max_steps}
+        return Env(minNumRooms=num_rooms, maxNumRooms=num_rooms, maxRoomSize=max_room_size, **kwargs)
+
+
+class OpenMultiRoom(MultiRoom):
+    """MultiRoom with every door open: the curriculum's door-less step (paper §5.2)."""
+
+    OPEN_DOORS = True
+
+
+class LockedRoom(MiniGridTask):
+    """LockedRoom: fetch the key from one room to unlock the room with the goal (MiniGrid-LockedRoom)."""
+
+    ARGS = ("size",)
+
+    def make_env(self, size=19, max_steps=None):
+        from minigrid.envs.lockedroom import LockedRoomEnv
+
+        return LockedRoomEnv(size=size, max_steps=max_steps)
+
+
+class DoorKey(MiniGridTask):
+    """DoorKey: pick up the key, unlock the door, reach the goal (MiniGrid-DoorKey-8x8)."""
+
+    ARGS = ("size",)
+
+    def make_env(self, size=8, max_steps=None):
+        from minigrid.envs.doorkey import DoorKeyEnv
+
+        return DoorKeyEnv(size=size, max_steps=max_steps)
+
+
+class UnlockPickup(MiniGridTask):
+    """UnlockPickup: unlock the door and pick up the box behind it (MiniGrid-UnlockPickup)."""
+
+    def make_env(self, max_steps=None):
+        from minigrid.envs.unlockpickup import UnlockPickupEnv
+
+        return UnlockPickupEnv(max_steps=max_steps)
+
+
+class FindObject(MiniGridTask):
+    """FindObject: one walled room, agent and goal at random cells (the paper's first curriculum task)."""
+
+    ARGS = ("size",)
+
+    def make_env(self, size=8, max_steps=None):
+        from minigrid.core.grid import Grid
+        from minigrid.core.mission import MissionSpace
+        from minigrid.core.world_object import Goal
+        from minigrid.minigrid_env import MiniGridEnv
+
+        class Env(MiniGridEnv):
+            def __init__(self):
+                super().__init__(mission_space=MissionSpace(mission_func=lambda: "get to the green goal square"),
+                                 grid_size=size, max_steps=max_steps or 4 * size * size)
+
+            def _gen_grid(self, width, height):
+                self.grid = Grid(width, height)
+                self.grid.wall_rect(0, 0, width, height)
+                self.place_obj(Goal())
+                self.place_agent()
+                self.mission = "get to the green goal square"
+
+        return Env()

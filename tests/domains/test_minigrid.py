@@ -1,0 +1,126 @@
+"""MiniGrid domains: predicates and skills on the real minigrid state, rewards, determinism."""
+
+import pytest
+
+from pbrlang.domains.base import BadEnvArg, make, registered
+from pbrlang.domains.minigrid.tasks import MINIGRID_SIGNATURE
+from pbrlang.runtime.outcome import Budget
+from pbrlang.synth.program import Act, Program, While
+from pbrlang.synth.rules import run_plain
+from tests.cli.test_cli import assert_clean_error, pbr
+
+IDS = ["minigrid-findobject", "minigrid-crossing", "minigrid-lavacrossing", "minigrid-multiroom-open",
+       "minigrid-multiroom", "minigrid-lockedroom", "minigrid-doorkey", "minigrid-unlockpickup"]
+
+
+def place(world, pos, direction):
+    world.env.agent_pos, world.env.agent_dir = pos, direction
+
+
+def find(world, kind):
+    env = world.env
+    return next((x, y) for x in range(env.width) for y in range(env.height)
+                if (o := env.grid.get(x, y)) is not None and o.type == kind)
+
+
+def test_registered_with_one_signature():
+    ids = {s.id for s in registered()}
+    assert set(IDS) <= ids
+    for i in IDS:
+        d = make(i)
+        assert d.signature == MINIGRID_SIGNATURE and d.horizon > 0
+        assert d.reset(0) is not d.reset(0)
+
+
+def test_predicates_read_the_cells_around_the_agent():
+    d = make("minigrid-findobject", size=5)
+    w = d.reset(0)
+    env = w.env
+    gx, gy = find(w, "goal")
+    env.grid.set(gx, gy, None)
+    from minigrid.core.world_object import Goal
+    env.grid.set(2, 1, Goal())
+    place(w, (1, 1), 0)  # facing east, the goal ahead, the north wall on the left
+    p = {name: d.predicate(name) for name in ("present", "leftIs", "rightIs", "frontIsClear", "leftIsClear", "rightIsClear")}
+    assert p["present"](w, "goal") and p["frontIsClear"](w)  # the goal can be entered
+    assert p["leftIs"](w, "wall") and not p["leftIsClear"](w)
+    assert p["rightIsClear"](w) and not p["rightIs"](w, "goal")
+    r = d.skill("move")(w)
+    assert r == 1.0 and w.done and w.success and 0 < w.raw_reward < 1  # MiniGrid's discounted reward
+
+
+def test_lava_is_never_clear_and_ends_the_episode():
+    d = make("minigrid-lavacrossing")
+    w = d.reset(1)
+    env = w.env
+    steps = ((1, 0), (0, 1), (-1, 0), (0, -1))  # MiniGrid's directions 0..3
+    x, y, k = next((x, y, k) for x in range(1, env.width - 1) for y in range(1, env.height - 1) for k in range(4)
+                   if (o := env.grid.get(x, y)) is not None and o.type == "lava"
+                   and env.grid.get(x - steps[k][0], y - steps[k][1]) is None)
+    place(w, (x - steps[k][0], y - steps[k][1]), k)  # lava ahead
+    assert d.predicate("present")(w, "lava") and not d.predicate("frontIsClear")(w)
+    assert d.skill("move")(w) == 0.0 and w.done and not w.success
+
+
+def test_doors_keys_and_toggle():
+    d = make("minigrid-doorkey", size=6)
+    w = d.reset(2)
+    kx, ky = find(w, "key")
+    dx, dy = find(w, "door")
+    present = d.predicate("present")
+    env = w.env
+    # the key: pickUp(box) does nothing, pickUp(key) takes it
+    for direction, (ax, ay) in enumerate([(kx - 1, ky), (kx, ky - 1), (kx + 1, ky), (kx, ky + 1)]):
+        if env.grid.get(ax, ay) is None and 0 < ax < env.width - 1 and 0 < ay < env.height - 1:
+            place(w, (ax, ay), direction)
+            break
+    assert present(w, "key")
+    d.skill("pickUp")(w, "box")
+    assert env.carrying is None and present(w, "key")
+    d.skill("pickUp")(w, "key")
+    assert env.carrying is not None and env.carrying.type == "key"
+    place(w, (dx - 1, dy), 0)  # the locked door is ahead
+    assert present(w, "lockedDoor") and present(w, "door") and not present(w, "closedDoor")
+    assert not d.predicate("frontIsClear")(w)
+    d.skill("toggle")(w)
+    assert present(w, "door") and not present(w, "lockedDoor") and d.predicate("frontIsClear")(w)
+
+
+def test_same_seed_same_world_and_copies_are_independent():
+    d = make("minigrid-multiroom")
+    a, b = d.reset(7), d.reset(7)
+    assert a.snapshot() == b.snapshot()
+    c = a.copy()
+    d.skill("turnLeft")(c)
+    assert c.snapshot() != a.snapshot() and a.snapshot() == b.snapshot()
+
+
+def test_cycle_skipping_is_exact_on_minigrid():
+    d = make("minigrid-crossing")
+    spin = Program((While((3, True), (Act("turnLeft"),)),), 0)  # while (frontIsClear()) turnLeft
+    mask = (1 << len(d.signature.ground_predicates())) - 1
+    b = Budget().resolve(d.horizon)
+    for seed in range(5):
+        fast = run_plain(spin, d.reset(seed), {"turnLeft": d.skill("turnLeft")}, d.abstraction(), mask,
+                         b.horizon, b.fuel, cycles=d.cycle_keys())
+        slow = run_plain(spin, d.reset(seed), {"turnLeft": d.skill("turnLeft")}, d.abstraction(), mask,
+                         b.horizon, b.fuel)
+        assert (fast.status, fast.steps, fast.reward) == (slow.status, slow.steps, slow.reward)
+
+
+def test_bad_env_args():
+    with pytest.raises(BadEnvArg):
+        make("minigrid-doorkey", color=3)
+    with pytest.raises(BadEnvArg):
+        make("minigrid-doorkey", size=0)
+    assert_clean_error(pbr("envs", "--show", "minigrid-doorkey", "--env-arg", "color=3"), "unknown env arg 'color'")
+
+
+def test_run_a_program_on_minigrid(tmp_path):
+    prog = tmp_path / "p.pbr"
+    prog.write_text("while (not present(goal)) {\n    if (not frontIsClear()) {\n        turnRight();\n    }\n    move();\n}\nmove();\n")
+    r = pbr("run", prog, "--env", "minigrid-findobject", "--seeds", "20", "--json")
+    assert r.returncode == 0, r.stderr
+    import json
+    rec = json.loads(r.stdout)
+    assert 0 < rec["success_rate"] < 1 and rec["per_episode"][0]["seed"] == 0
