@@ -126,8 +126,10 @@ class Search:
             raise SketchError("--method prog completes a given loop sketch: give --sketch or `sketch =` in the task")
         elif method in ("pbr", "sket+enumr"):
             low = "prog" if method == "pbr" else "enumr"
-            self.leaves = (SerialLeaves(task.env, task.env_args, self.config, low, domain) if workers <= 1
-                           else PoolLeaves(task.env, task.env_args, self.config, low, workers))
+            # workers rebuild the domain the CLI made (--env-arg included) from its id and args
+            env, env_args = domain.id or task.env, domain.env_args if domain.id else task.env_args
+            self.leaves = (SerialLeaves(env, env_args, self.config, low, domain) if workers <= 1
+                           else PoolLeaves(env, env_args, self.config, low, workers))
             self.mcts = PBRSket(self.leaves, sket_config(task, self.config))
         elif method == "enumr":
             self.inner = EnumR(domain, Program((Hole(0),), 1), self.config, loops=True)
@@ -207,7 +209,7 @@ def synthesize(
         "task": task.name,
         "task_file": task.path,
         "env": task.env,
-        "env_args": task.env_args,
+        "env_args": domain.env_args if domain.id else task.env_args,
         "method": method,
         "method_label": method_label(method, sketch),
         "seed": seed,

@@ -74,3 +74,11 @@ def test_pool_leaves_match_serial():
         (r.quality, r.status, r.program, r.stats.candidates) for r in serial
     ]
     assert again[0].stats.candidates > got[0].stats.candidates
+
+
+def test_pool_workers_use_the_env_args_the_domain_was_made_with():
+    task = Task(env="karel-fourcorners", name="fc", eval_seeds=5, time_budget_s=60)
+    domain = make(task.env, size=8)  # e.g. from --env-arg size=8
+    a = driver.synthesize(task, domain, None, seed=0, method="pbr", workers=1).record
+    b = driver.synthesize(task, domain, None, seed=0, method="pbr", workers=2).record
+    assert a["program"] == b["program"] and a["candidates"] == b["candidates"]
