@@ -50,6 +50,9 @@ MINIGRID_SIGNATURE = Signature(
 LEFT, RIGHT, FORWARD, PICKUP, DROP, TOGGLE, DONE = range(7)
 
 
+_SHARED = frozenset({"observation_space", "action_space", "actions", "reward_range", "_np_random", "gen_obs"})
+
+
 class MiniGridWorld:
     """One episode: MiniGrid's environment plus the episode's bookkeeping."""
 
@@ -62,7 +65,11 @@ class MiniGridWorld:
         self.raw_reward = 0.0
 
     def copy(self) -> "MiniGridWorld":
-        new = MiniGridWorld(copy.deepcopy(self.env))
+        """An independent episode state; the spaces and the RNG (which MiniGrid's
+        ``step`` never uses) are shared, a third of ``deepcopy``'s time."""
+        env = self.env
+        memo = {id(v): v for k, v in vars(env).items() if k in _SHARED}
+        new = MiniGridWorld(copy.deepcopy(env, memo))
         new.done, new.success, new.raw_reward = self.done, self.success, self.raw_reward
         return new
 
