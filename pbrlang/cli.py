@@ -166,7 +166,8 @@ def cmd_run(a: argparse.Namespace) -> int:
         **summary,
         "wall_time_s": round(elapsed, 4),
         "per_episode": [
-            {"seed": e.seed, "reward": e.reward, "steps": e.steps, "status": e.status.value, "success": e.success}
+            {"seed": e.seed, "reward": e.reward, "steps": e.steps, "status": e.status.value, "success": e.success,
+             **e.extras}
             for e in ev.episodes
         ],
     }
@@ -237,6 +238,8 @@ def _print_summary(a, ev, elapsed: float, domain) -> None:
     table.add_row("mean reward", f"{ev.mean_reward:.4f} (std {ev.std_reward:.4f})")
     table.add_row("min / max reward", f"{ev.min_reward:.4f} / {ev.max_reward:.4f}")
     table.add_row("success rate", f"{ev.success_rate:.1%}")
+    for k, v in ev.extras.items():
+        table.add_row(f"mean {k.replace('_', ' ')}", f"{v:.4f}")
     table.add_row("steps", f"mean {ev.mean_steps:.1f}, total {ev.total_steps}")
     stops = ", ".join(f"{k}: {v}" for k, v in sorted(ev.statuses.items()))
     table.add_row("endings", stops)

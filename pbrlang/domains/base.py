@@ -89,6 +89,10 @@ class Domain(ABC):
         """
         return None
 
+    def episode_extras(self, world: World) -> dict[str, float]:
+        """Domain-specific numbers reported per episode (e.g. MiniGrid's raw reward)."""
+        return {}
+
     def is_success(self, world: World, total_reward: float) -> bool:
         """Whether an episode counts as solved (default: reward reaches the threshold)."""
         return total_reward >= self.success_threshold - 1e-9

@@ -27,6 +27,8 @@ class EpisodeResult:
     status: Status
     success: bool
     where: str = ""
+    extras: dict = field(default_factory=dict)
+    """Domain-specific numbers (:meth:`~pbrlang.domains.base.Domain.episode_extras`)."""
 
 
 @dataclass
@@ -72,6 +74,12 @@ class Evaluation:
         return Counter(e.status.value for e in self.episodes)
 
     @property
+    def extras(self) -> dict[str, float]:
+        """The mean of each domain-specific number over the episodes."""
+        keys = dict.fromkeys(k for e in self.episodes for k in e.extras)
+        return {k: statistics.fmean(e.extras.get(k, 0.0) for e in self.episodes) for k in keys}
+
+    @property
     def budget_stops(self) -> int:
         return sum(e.status.is_budget for e in self.episodes)
 
@@ -87,12 +95,14 @@ class Evaluation:
             "total_steps": self.total_steps,
             "budget_stops": self.budget_stops,
             "statuses": dict(sorted(self.statuses.items())),
+            **{f"mean_{k}": v for k, v in self.extras.items()},
         }
 
 
 def episode_result(domain: Domain, seed: int, out: Outcome) -> EpisodeResult:
     return EpisodeResult(
-        seed, out.reward, out.steps, out.status, domain.is_success(out.world, out.reward), out.where()
+        seed, out.reward, out.steps, out.status, domain.is_success(out.world, out.reward), out.where(),
+        domain.episode_extras(out.world),
     )
 
 

@@ -229,6 +229,7 @@ def synthesize(
         "eval_reward": ev.mean_reward,
         "eval_std": ev.std_reward,
         "eval_success_rate": ev.success_rate,
+        **{f"eval_{k}": v for k, v in ev.extras.items()},
         "lambda": task.lam,
         "workers": workers,
         **extra,

@@ -124,3 +124,6 @@ def test_run_a_program_on_minigrid(tmp_path):
     import json
     rec = json.loads(r.stdout)
     assert 0 < rec["success_rate"] < 1 and rec["per_episode"][0]["seed"] == 0
+    # MiniGrid's own discounted reward, per episode and on average: below the success count
+    assert 0 < rec["mean_raw_reward"] < rec["success_rate"]
+    assert all((e["raw_reward"] > 0) == e["success"] for e in rec["per_episode"])

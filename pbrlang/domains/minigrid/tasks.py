@@ -213,6 +213,9 @@ class MiniGridTask(Domain):
     def cycle_keys(self):
         return _probe, MiniGridWorld.snapshot
 
+    def episode_extras(self, world: MiniGridWorld) -> dict[str, float]:
+        return {"raw_reward": world.raw_reward}
+
     def is_success(self, world: MiniGridWorld, total_reward: float) -> bool:
         return world.success
 
