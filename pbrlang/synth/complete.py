@@ -22,7 +22,7 @@ import time
 from dataclasses import dataclass, field
 from typing import Callable
 
-from pbrlang.domains.base import Domain
+from pbrlang.domains.base import Domain, make
 from pbrlang.gcpause import paused_gc
 from pbrlang.runtime.outcome import Budget
 from pbrlang.synth.program import (
@@ -43,6 +43,9 @@ class SearchConfig:
     validation_seeds: tuple[int, ...] = ()
     """Checked once all training seeds pass; the first that fails joins the training
     seeds and the search goes on (an extension: the paper stops at N seeds)."""
+    validation_env_args: tuple[tuple[str, object], ...] = ()
+    """Env args that differ for the validation worlds (e.g. ``(("size", 12),)``: check
+    programs on larger worlds than they are trained on)."""
     threshold: float = 1.0
     lam: float = 0.04
     cost_only: bool = False
@@ -144,6 +147,11 @@ class PBRProg:
         self.cycles = domain.cycle_keys() if config.skip_cycles else None
         self.mask = config.predicate_mask
         self.seeds: list[int] = list(config.train_seeds)
+        self.seed_domains: list[tuple[Domain, Budget]] = [(domain, self.budget)] * len(self.seeds)
+        self.validation_domain = domain
+        if config.validation_env_args and domain.id:
+            self.validation_domain = make(domain.id, **{**domain.env_args, **dict(config.validation_env_args)})
+        self.validation_budget = config.budget.resolve(self.validation_domain.horizon)
         self.validation = list(config.validation_seeds)
         self.queue: list = []
         self._tiebreak = itertools.count()
@@ -165,19 +173,21 @@ class PBRProg:
             r -= self.config.penalty
         return r
 
+    def _start(self, seed_index: int):
+        """Training seed ``seed_index``'s initial world and its budget (a counterexample
+        from the validation worlds keeps their size)."""
+        domain, budget = self.seed_domains[seed_index]
+        return domain.reset(self.seeds[seed_index]), budget
+
     def reduce(self, program: Program, seed_index: int) -> Reduced:
-        seed = self.seeds[seed_index]
-        red = reduce(program, self.domain.reset(seed), self.skills, self.alpha, self.mask, self.budget.horizon,
-                     self.budget.fuel, self.cycles)
+        world, b = self._start(seed_index)
+        red = reduce(program, world, self.skills, self.alpha, self.mask, b.horizon, b.fuel, self.cycles)
         self.stats.steps += red.steps
         return red
 
     def plain(self, program: Program, seed_index: int, transparent: bool = False) -> Reduced:
-        seed = self.seeds[seed_index]
-        red = run_plain(
-            program, self.domain.reset(seed), self.skills, self.alpha, self.mask,
-            self.budget.horizon, self.budget.fuel, transparent, self.cycles,
-        )
+        world, b = self._start(seed_index)
+        red = run_plain(program, world, self.skills, self.alpha, self.mask, b.horizon, b.fuel, transparent, self.cycles)
         self.stats.steps += red.steps
         self.stats.evaluations += 1
         return red
@@ -193,8 +203,8 @@ class PBRProg:
         self.stats.evaluations += 1
         if stopped.hole != parent.hole:
             return stopped
-        red = resume_plain(program, chain, stopped, self.skills, self.alpha,
-                           self.budget.horizon, self.budget.fuel, self.cycles)
+        b = self.seed_domains[seed_index][1]
+        red = resume_plain(program, chain, stopped, self.skills, self.alpha, b.horizon, b.fuel, self.cycles)
         self.stats.steps += red.steps - stopped.steps
         return red
 
@@ -288,6 +298,7 @@ class PBRProg:
                         self.best_reward = sum(rewards) / n
                         return
                     self.seeds.append(counterexample)
+                    self.seed_domains.append((self.validation_domain, self.validation_budget))
                     n += 1
                     failing = [n - 1]
                 self.i = failing[0]
@@ -303,9 +314,10 @@ class PBRProg:
             return
 
     def plain_seed(self, seed: int) -> Reduced:
-        """The best program's plain run from ``seed`` (any seed, not only a training one)."""
-        red = run_plain(self.best, self.domain.reset(seed), self.skills, self.alpha, self.mask,
-                        self.budget.horizon, self.budget.fuel, cycles=self.cycles)
+        """The best program's plain run from validation seed ``seed`` (in the validation worlds)."""
+        b = self.validation_budget
+        red = run_plain(self.best, self.validation_domain.reset(seed), self.skills, self.alpha, self.mask,
+                        b.horizon, b.fuel, cycles=self.cycles)
         self.stats.steps += red.steps
         return red
 

@@ -88,6 +88,7 @@ def configure(task: Task, domain: Domain, seed: int) -> SearchConfig:
         predicate_mask=task.predicate_mask(sig),
         train_seeds=train_seeds(task, seed),
         validation_seeds=validation_seeds(task, seed),
+        validation_env_args=tuple(sorted(task.validation_env_args.items())),
         threshold=task.threshold,
         lam=task.lam,
         cost_only=task.cost_only,

@@ -57,6 +57,9 @@ class Task:
     validation_seeds: int = 0
     """Extra seeds checked once the N training seeds pass; the first one that fails
     joins the training seeds and the search continues (0: the paper's setting)."""
+    validation_env_args: dict[str, Any] = field(default_factory=dict)
+    """Env args that differ for the validation worlds, e.g. ``{size = 12}``: programs are
+    checked (and counterexamples trained on) in larger worlds than the training seeds'."""
     eval_seeds: int = 1000
     """Seeds 0..eval_seeds-1 on which the final program is evaluated."""
     lam: float = 0.04
@@ -152,6 +155,7 @@ _TYPES: dict[str, tuple[type, ...]] = {
     "train_seeds": (int,),
     "eval_seeds": (int,),
     "validation_seeds": (int,),
+    "validation_env_args": (dict,),
     "lam": (int, float),
     "eval_scope": (str,),
     "cost_only": (bool,),

@@ -103,3 +103,19 @@ def test_search_pauses_the_cyclic_collector_and_restores_it():
     seen = []
     s.run(max_candidates=50, progress=lambda _: seen.append(gc.isenabled()))
     assert seen and not any(seen) and gc.isenabled()
+
+
+def test_validation_worlds_can_be_larger_than_training_worlds():
+    """A counterexample from a validation world joins the training seeds with its own size."""
+    from pbrlang.synth.task import load_task
+
+    task = load_task(Path(__file__).parents[2] / "tasks" / "karel" / "harvester.toml")
+    assert task.validation_env_args == {"size": 12}
+    domain = make(task.env)
+    s = PBRProg(domain, driver.sketch_program(task.sketch, domain), driver.configure(task, domain, 0))
+    res = s.run(time_budget=60)
+    assert res.status == "solved"
+    assert s.validation_domain.env_args["size"] == 12 and s.validation_budget.horizon > s.budget.horizon
+    extra = s.seed_domains[5:]
+    assert extra and all(d is s.validation_domain for d, _ in extra)
+    assert s._start(5)[0].height == 12 and s._start(0)[0].height == 8

@@ -53,6 +53,7 @@ def test_mcts_keys(tmp_path):
         ('env = "karel-harvester"\nactions = ["move", 3]\n', ["list of strings"]),
         ('env = "karel-harvester"\nleading_hole = 1\n', ["t.toml:2:1", "'leading_hole' must be true or false"]),
         ('env = "karel-harvester"\nmcts_batch = 0\n', ["'mcts_batch' must be at least 1"]),
+        ('env = "karel-harvester"\nvalidation_env_args = 12\n', ["'validation_env_args' must be a table"]),
         ('env = "karel-harvester"\nmax_loops = -1\n', ["'max_loops' must be at least 0"]),
     ],
 )
