@@ -172,6 +172,8 @@ def cmd_run(a: argparse.Namespace) -> int:
         ],
     }
     if a.json:
+        if a.no_episodes:
+            del record["per_episode"]
         print(json.dumps(record))
         return EXIT_OK
     if traced is not None and a.trace:
@@ -505,6 +507,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--trace", action="store_true", help="print each step of the first episode")
     r.add_argument("--render", metavar="OUT.gif", help="write an animation of the first episode")
     r.add_argument("--json", action="store_true", help="print one JSON object instead of tables")
+    r.add_argument("--no-episodes", action="store_true", help="with --json: the summary only, no per-episode list")
     r.set_defaults(func=cmd_run)
 
     c = sub.add_parser("check", help="check programs against a domain's signature")

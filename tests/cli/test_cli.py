@@ -31,6 +31,9 @@ def test_run_json(tmp_path):
     rec = json.loads(r.stdout)
     assert rec["mean_reward"] == 1.0 and rec["success_rate"] == 1.0 and rec["episodes"] == 25
     assert rec["min_reward"] == rec["max_reward"] == 1.0 and len(rec["per_episode"]) == 25
+    short = json.loads(pbr("run", FIG26, "--env", "karel-fourcorners", "--seeds", "25", "--json", "--no-episodes").stdout)
+    assert "per_episode" not in short and {k: v for k, v in short.items() if k != "wall_time_s"} == {
+        k: v for k, v in rec.items() if k not in ("per_episode", "wall_time_s")}
 
 
 def test_run_table_trace_and_render(tmp_path):
