@@ -1,0 +1,73 @@
+"""Lifting a solved task's program to a library procedure (§4.3, Fig. 18).
+
+The objects the program manipulates become the procedure's parameters, typed
+by the domain's signature, in the order they first appear; the call that
+reproduces the original program passes them back.  Annotations and comments are
+dropped (the file's header says where it came from).  The procedure is written as
+a formatted ``.pbr`` file into a library directory, from which later programs
+``import`` it (the loader resolves imports only inside the library).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+from pbrlang.fileio import write_atomic
+from pbrlang.lang import ast as A
+from pbrlang.lang.printer import print_program
+from pbrlang.lang.signature import Signature
+
+
+@dataclasses.dataclass(frozen=True)
+class Lifted:
+    procedure: A.ProcDef
+    objects: tuple[str, ...]
+    """The objects the parameters stand for: ``name(*objects)`` does what the program did."""
+
+    def call(self) -> A.Call:
+        return A.Call(self.procedure.name, self.objects)
+
+
+def lift(program: A.Program, name: str, sig: Signature) -> Lifted:
+    """``program``'s main body as ``def name(o1: T1, ...)`` over its objects."""
+    if program.procedures or program.imports:
+        raise ValueError("only a self-contained main body can be lifted (no procedures or imports)")
+    objects: dict[str, str] = {}  # object -> parameter name
+
+    def param(obj: str) -> str:
+        if obj not in objects:
+            objects[obj] = f"o{len(objects) + 1}"
+        return objects[obj]
+
+    def cond(c: A.Cond) -> A.Cond:
+        if isinstance(c, A.Pred):
+            return dataclasses.replace(c, args=tuple(param(a) for a in c.args))
+        if isinstance(c, A.Not):
+            return dataclasses.replace(c, arg=cond(c.arg))
+        return dataclasses.replace(c, args=tuple(cond(a) for a in c.args))
+
+    def stmts(body: tuple[A.Stmt, ...]) -> tuple[A.Stmt, ...]:
+        out = []
+        for s in body:
+            s = dataclasses.replace(s, pre=None, post=None, comments=(), inline=(), trailing=())
+            if isinstance(s, A.Call):
+                s = dataclasses.replace(s, args=tuple(param(a) for a in s.args))
+            elif isinstance(s, A.While):
+                s = dataclasses.replace(s, cond=cond(s.cond), body=stmts(s.body))
+            elif isinstance(s, A.If):
+                s = dataclasses.replace(s, cond=cond(s.cond), then=stmts(s.then), orelse=stmts(s.orelse))
+            out.append(s)
+        return tuple(out)
+
+    body = stmts(program.body)
+    params = tuple(A.Param(p, sig.type_of(obj)) for obj, p in objects.items())
+    return Lifted(A.ProcDef(name, params, body), tuple(objects))
+
+
+def write_procedure(lifted: Lifted, library: str | Path, header: str = "") -> Path:
+    """Write the procedure as ``<library>/<name>.pbr`` (formatted, atomically)."""
+    path = Path(library) / f"{lifted.procedure.name}.pbr"
+    text = print_program(A.Program(procedures=(lifted.procedure,)), annotations=False)
+    write_atomic(path, "".join(f"// {line}\n" for line in header.splitlines()) + text)
+    return path
