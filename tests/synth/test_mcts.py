@@ -6,7 +6,7 @@ from pbrlang.domains.base import make
 from pbrlang.parallel import PoolLeaves
 from pbrlang.synth import driver
 from pbrlang.synth.leaves import SerialLeaves
-from pbrlang.synth.mcts import Node, PBRSket, SketConfig
+from pbrlang.synth.mcts import Node, PBRSket
 from pbrlang.synth.sketch import ROOT, expand, nearest_leaf
 from pbrlang.synth.task import Task
 
