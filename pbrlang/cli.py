@@ -336,6 +336,7 @@ def cmd_synth(a: argparse.Namespace) -> int:
         eval_scope=a.eval_scope,
     )
     domain = make_domain(task.env, {**task.env_args, **parse_env_args(a.env_arg)})
+    driver.prepare(task, domain)  # library procedures join the DSL
     check_task(task, domain.signature)
     sketch = None if a.no_sketch else task.sketch
     if a.sketch is not None and a.no_sketch:

@@ -26,7 +26,8 @@ from pbrlang.domains.base import Domain, make
 from pbrlang.gcpause import paused_gc
 from pbrlang.runtime.outcome import Budget
 from pbrlang.synth.program import (
-    Act, Hole, Program, Skip, chain_at, cost, find_pending_options, hole_path, plain_equal_outside, replace_hole,
+    Act, Hole, If, Program, Skip, While, chain_at, cost, find_pending_options, hole_path, plain_equal_outside,
+    replace_hole,
 )
 from pbrlang.synth.rules import Reduced, reduce, resume_plain, run_plain
 
@@ -43,6 +44,8 @@ class SearchConfig:
     validation_seeds: tuple[int, ...] = ()
     """Checked once all training seeds pass; the first that fails joins the training
     seeds and the search goes on (an extension: the paper stops at N seeds)."""
+    procedures: tuple = ()
+    """``(name, ProcedureSkill)`` pairs: library procedures offered as actions (§4.3)."""
     validation_env_args: tuple[tuple[str, object], ...] = ()
     """Env args that differ for the validation worlds (e.g. ``(("size", 12),)``: check
     programs on larger worlds than they are trained on)."""
@@ -99,6 +102,30 @@ class ProgResult:
     stats: SearchStats = field(default_factory=SearchStats)
 
 
+def skill_table(domain: Domain, config: "SearchConfig") -> dict:
+    """The functions for the task's actions: the domain's skills and the library procedures."""
+    procedures = dict(config.procedures)
+    names = {name for name, _ in config.actions}
+    for proc in procedures.values():  # the skills the procedures call, too
+        names |= {a.name for body in proc.bodies.values() for a in acts(body)}
+    skills = {name: domain.skill(name) for name in names if name != "return" and name not in procedures}
+    skills.update(procedures)
+    return skills
+
+
+def acts(stmts: tuple):
+    """Every action in a block, nested ones included."""
+    for s in stmts:
+        t = type(s)
+        if t is Act:
+            yield s
+        elif t is While:
+            yield from acts(s.body)
+        elif t is If:
+            yield from acts(s.then)
+            yield from acts(s.orelse)
+
+
 def queue_priority(reward: float, structural_cost: float, config: SearchConfig) -> float:
     """Queue priority: reward - lambda * COST, or -COST with ``cost_only``."""
     return -structural_cost if config.cost_only else reward - config.lam * structural_cost
@@ -142,7 +169,7 @@ class PBRProg:
         self.domain = domain
         self.config = config
         self.budget = config.budget.resolve(domain.horizon)
-        self.skills = {name: domain.skill(name) for name, _ in config.actions if name != "return"}
+        self.skills = skill_table(domain, config)
         self.alpha = domain.abstraction()
         self.cycles = domain.cycle_keys() if config.skip_cycles else None
         self.mask = config.predicate_mask

@@ -8,6 +8,7 @@ leaves the previous files or the new ones, never half of either.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import time
 from dataclasses import dataclass
@@ -17,6 +18,7 @@ from typing import Callable
 from pbrlang.domains.base import Domain
 from pbrlang.fileio import write_atomic
 from pbrlang.gcpause import paused_gc
+from pbrlang.lang import ast as A
 from pbrlang.lang.parser import parse
 from pbrlang.lang.printer import print_program
 from pbrlang.parallel import PoolLeaves, evaluator
@@ -25,6 +27,7 @@ from pbrlang.synth.complete import PBRProg, ProgResult, SearchConfig, SearchStat
 from pbrlang.synth.enum import EnumR, EnumS
 from pbrlang.synth.enum_sketches import EnumSketches
 from pbrlang.synth.leaves import SerialLeaves
+from pbrlang.synth.library import Library, load_library
 from pbrlang.synth.mcts import PBRSket, SketConfig
 from pbrlang.synth.program import Hole, Program, SketchError, finalize, from_ast, to_ast
 from pbrlang.synth.sketch import to_text
@@ -81,9 +84,23 @@ class Synthesis:
     record: dict
 
 
+def prepare(task: Task, domain: Domain) -> Library | None:
+    """Add the task's library procedures to ``domain``'s signature (once); the library."""
+    if task.library is None:
+        return None
+    lib = getattr(domain, "library", None)
+    if lib is None:
+        lib = load_library(task.library_dir(), domain.signature)
+        domain.signature = lib.signature(domain.signature)  # this domain object's DSL only
+        domain.library = lib
+    return lib
+
+
 def configure(task: Task, domain: Domain, seed: int) -> SearchConfig:
+    lib = prepare(task, domain)
     sig = domain.signature
     return SearchConfig(
+        procedures=tuple(lib.skills(sig).items()) if lib is not None else (),
         actions=task.ground_actions(sig),
         predicate_mask=task.predicate_mask(sig),
         train_seeds=train_seeds(task, seed),
@@ -200,12 +217,18 @@ def synthesize(
     final = Program(finalize(result.program.body), result.program.next_hole)
     sig = domain.signature
     plain_ast = to_ast(final, sig, annotations=False)
+    lib = prepare(task, domain)
+    runnable = plain_ast
+    if lib is not None:  # the program imports the library procedures it calls
+        used = {s.name for s in A.walk(plain_ast.body) if isinstance(s, A.Call)}
+        plain_ast = dataclasses.replace(plain_ast, imports=lib.imports_for(used))
+        runnable = dataclasses.replace(plain_ast, imports=(), procedures=tuple(lib.procedures.values()))
     ev = evaluator(workers).evaluate(
-        plain_ast, domain, range(task.eval_seeds), Budget(horizon=task.horizon), progress=eval_progress
+        runnable, domain, range(task.eval_seeds), Budget(horizon=task.horizon), progress=eval_progress
     )
     wall = time.perf_counter() - start
     text = print_program(plain_ast)
-    annotated = print_program(to_ast(final, sig, annotations=True))
+    annotated = print_program(dataclasses.replace(to_ast(final, sig, annotations=True), imports=plain_ast.imports))
     record = {
         "task": task.name,
         "task_file": task.path,

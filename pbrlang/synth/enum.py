@@ -24,7 +24,7 @@ import time
 from typing import Callable, Iterator
 
 from pbrlang.domains.base import Domain
-from pbrlang.synth.complete import ProgResult, SearchConfig, SearchStats, queue_priority
+from pbrlang.synth.complete import ProgResult, SearchConfig, SearchStats, queue_priority, skill_table
 from pbrlang.synth.program import Act, Hole, If, Program, While, cost, finalize, replace_hole
 from pbrlang.synth.rules import run_plain
 
@@ -36,7 +36,7 @@ class _Enumerator:
         self.domain = domain
         self.config = config
         self.budget = config.budget.resolve(domain.horizon)
-        self.skills = {name: domain.skill(name) for name, _ in config.actions if name != "return"}
+        self.skills = skill_table(domain, config)
         self.alpha = domain.abstraction()
         self.cycles = domain.cycle_keys() if config.skip_cycles else None
         mask = config.predicate_mask

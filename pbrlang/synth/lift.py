@@ -71,3 +71,31 @@ def write_procedure(lifted: Lifted, library: str | Path, header: str = "") -> Pa
     text = print_program(A.Program(procedures=(lifted.procedure,)), annotations=False)
     write_atomic(path, "".join(f"// {line}\n" for line in header.splitlines()) + text)
     return path
+
+
+def bind(procedure: A.ProcDef, objects: tuple[str, ...]) -> tuple[A.Stmt, ...]:
+    """The procedure's body with its parameters replaced by ``objects`` (lifting undone)."""
+    if len(objects) != len(procedure.params):
+        raise ValueError(f"{procedure.name} takes {len(procedure.params)} objects, got {len(objects)}")
+    env = {p.name: o for p, o in zip(procedure.params, objects)}
+
+    def cond(c: A.Cond) -> A.Cond:
+        if isinstance(c, A.Pred):
+            return dataclasses.replace(c, args=tuple(env.get(a, a) for a in c.args))
+        if isinstance(c, A.Not):
+            return dataclasses.replace(c, arg=cond(c.arg))
+        return dataclasses.replace(c, args=tuple(cond(a) for a in c.args))
+
+    def stmts(body: tuple[A.Stmt, ...]) -> tuple[A.Stmt, ...]:
+        out = []
+        for s in body:
+            if isinstance(s, A.Call):
+                s = dataclasses.replace(s, args=tuple(env.get(a, a) for a in s.args))
+            elif isinstance(s, A.While):
+                s = dataclasses.replace(s, cond=cond(s.cond), body=stmts(s.body))
+            elif isinstance(s, A.If):
+                s = dataclasses.replace(s, cond=cond(s.cond), then=stmts(s.then), orelse=stmts(s.orelse))
+            out.append(s)
+        return tuple(out)
+
+    return stmts(procedure.body)

@@ -135,6 +135,38 @@ def while_synth_prunes(cond_holds_after_body: bool) -> bool:
     return not cond_holds_after_body
 
 
+# ----- library procedures as actions (§4.3) -------------------------------------------------
+
+
+class ProcedureSkill:
+    """A library procedure offered as an action: its body, instantiated per object tuple.
+
+    Where ``skills[name]`` is one of these, an action ``name(o...)`` runs the body
+    with the plain semantics and the caller's counters (its skill calls count
+    toward the horizon, its loops toward the fuel); ``return`` ends the procedure.
+    REDUCE treats the call as one action: it gets ``{pre} c {post}`` like any other,
+    and nothing inside the library is rewritten.
+    """
+
+    __slots__ = ("name", "bodies")
+
+    def __init__(self, name: str, bodies: dict[tuple[str, ...], tuple]):
+        self.name, self.bodies = name, bodies
+
+    def __reduce__(self):
+        return (ProcedureSkill, (self.name, self.bodies))
+
+
+def call_procedure(run, proc: ProcedureSkill, args: tuple) -> Status | None:
+    """Run a procedure body on ``run`` (a plain run); the status if it ended the episode."""
+    try:
+        run.seq(proc.bodies[args])
+    except _Halt as h:
+        if h.status is not Status.RETURNED:
+            return h.status
+    return None
+
+
 # ----- loop cycles -------------------------------------------------------------------------
 
 
@@ -244,8 +276,19 @@ class Reducer:
             self.status = Status.HORIZON
             return c, END
         world = self.world
-        self.reward += self.skills[c.name](world, *c.args)
-        self.steps += 1
+        f = self.skills[c.name]
+        if type(f) is ProcedureSkill:
+            inner = _Plain(world, self.skills, self.alpha, self.horizon, self.fuel, False, self.cycles)
+            inner.steps, inner.iterations, inner.reward = self.steps, self.iterations, self.reward
+            ended = call_procedure(inner, f, c.args)
+            self.steps, self.iterations, self.reward = inner.steps, inner.iterations, inner.reward
+            if ended is not None and ended is not Status.TERMINATED:
+                self.bits = self.alpha(world)
+                self.status = ended
+                return c, END
+        else:
+            self.reward += f(world, *c.args)
+            self.steps += 1
         after_bits = self.alpha(world)
         self.bits = after_bits
         if pre is None:
@@ -439,7 +482,15 @@ class _Plain:
                 if self.steps >= self.horizon:
                     raise _Halt(Status.HORIZON)
                 world = self.world
-                self.reward += self.skills[s.name](world, *s.args)
+                f = self.skills[s.name]
+                if type(f) is ProcedureSkill:
+                    self.bits = None
+                    ended = call_procedure(self, f, s.args)
+                    self.bits = None
+                    if ended is not None:
+                        raise _Halt(ended)
+                    continue
+                self.reward += f(world, *s.args)
                 self.steps += 1
                 self.bits = None
                 if world.done:

@@ -50,6 +50,10 @@ class Task:
     actions: tuple[str, ...] | None = None
     """Actions it may enumerate: skill names, ground calls like ``put(marker)``, and
     ``return``; default: every ground skill and ``return``."""
+    library: str | None = None
+    """A directory of procedures (relative to the task file) offered as actions, e.g. the
+    procedures earlier tasks of a curriculum were lifted to; list them in ``actions``
+    like skills: ``skill_1(marker)``."""
     threshold: float = 1.0
     """Reward threshold xi: a program reaching it on a seed solves that seed."""
     train_seeds: int = 5
@@ -124,6 +128,12 @@ class Task:
                     mask |= 1 << i
         return mask
 
+    def library_dir(self) -> Path | None:
+        if self.library is None:
+            return None
+        p = Path(self.library)
+        return p if p.is_absolute() or not self.path else Path(self.path).parent / p
+
     def output_dir(self) -> Path:
         p = Path(self.out_dir)
         return p if p.is_absolute() or not self.path else Path(self.path).parent / p
@@ -149,6 +159,7 @@ _TYPES: dict[str, tuple[type, ...]] = {
     "name": (str,),
     "env_args": (dict,),
     "sketch": (str,),
+    "library": (str,),
     "predicates": (list,),
     "actions": (list,),
     "threshold": (int, float),

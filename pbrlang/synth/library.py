@@ -1,0 +1,65 @@
+"""A library directory of procedures (§4.3) as actions of a task's DSL.
+
+Every procedure in ``<library>/*.pbr`` becomes a skill of the task's signature,
+typed by its parameters (``def skill_1(o1: Marker)`` gives ``skill_1(Marker)``),
+so a task file can list ``skill_1(marker)`` among its actions; the synthesizer
+runs such an action as the procedure body (:class:`~pbrlang.synth.rules.ProcedureSkill`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from pbrlang.lang import ast as A
+from pbrlang.lang.errors import Diagnostic, PbrError
+from pbrlang.lang.parser import parse
+from pbrlang.lang.signature import Signature, SkillSig
+from pbrlang.synth.lift import bind
+from pbrlang.synth.program import from_ast
+from pbrlang.synth.rules import ProcedureSkill
+
+
+@dataclass(frozen=True)
+class Library:
+    directory: Path
+    procedures: dict[str, A.ProcDef]
+    files: dict[str, str]
+    """Procedure name -> the file stem to ``import``."""
+
+    def signature(self, base: Signature) -> Signature:
+        """``base`` with every procedure added as a skill."""
+        extra = tuple(SkillSig(p.name, tuple(par.type for par in p.params)) for p in self.procedures.values())
+        return Signature(base.types, base.predicates, base.skills + extra)
+
+    def skills(self, sig: Signature) -> dict[str, ProcedureSkill]:
+        """Each procedure instantiated for every well-typed object tuple (``sig`` from :meth:`signature`)."""
+        out = {}
+        for name, proc in self.procedures.items():
+            bodies = {args: from_ast(A.Program(body=bind(proc, args)), sig).body
+                      for n, args in sig.ground_skills() if n == name}
+            out[name] = ProcedureSkill(name, bodies)
+        return out
+
+    def imports_for(self, names) -> tuple[A.Import, ...]:
+        return tuple(A.Import(stem) for stem in sorted({self.files[n] for n in names if n in self.files}))
+
+
+def load_library(directory: str | Path, base: Signature) -> Library:
+    """Read every ``*.pbr`` in ``directory``; procedures need typed parameters."""
+    directory = Path(directory)
+    if not directory.is_dir():
+        raise PbrError(Diagnostic("no such library directory", str(directory)))
+    procedures: dict[str, A.ProcDef] = {}
+    files: dict[str, str] = {}
+    for f in sorted(directory.glob("*.pbr")):
+        source = f.read_text(encoding="utf-8")
+        for p in parse(source, str(f)).procedures:
+            if any(par.type is None for par in p.params):
+                raise PbrError(Diagnostic(f"library procedure {p.name!r} needs typed parameters "
+                                          f"to be an action (e.g. o1: Marker)", str(f)))
+            if p.name in procedures or base.skill(p.name):
+                raise PbrError(Diagnostic(f"library procedure {p.name!r} is defined twice or shadows a skill", str(f)))
+            procedures[p.name] = p
+            files[p.name] = f.stem
+    return Library(directory, procedures, files)
