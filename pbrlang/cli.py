@@ -327,6 +327,10 @@ def cmd_synth(a: argparse.Namespace) -> int:
     from pbrlang.synth import driver
     from pbrlang.synth.task import check_task, load_task, with_overrides
 
+    from pbrlang.synth import curriculum as C
+
+    if C.is_curriculum(a.task):
+        return _synth_curriculum(a, C)
     task = with_overrides(
         load_task(a.task),
         time_budget_s=a.time_budget,
@@ -400,6 +404,38 @@ def cmd_synth(a: argparse.Namespace) -> int:
         out.print(f"wrote {prog_path} and {json_path}", markup=False)
     if stop["signal"] is not None:
         err.print("interrupted: the best program so far and its record are written")
+        return 128 + int(stop["signal"])
+    return EXIT_OK
+
+
+def _synth_curriculum(a: argparse.Namespace, C) -> int:
+    """``pbrlang synth CURRICULUM.toml``: every task in order, each solved one lifted into the library."""
+    import signal
+
+    from pbrlang.parallel import default_workers
+
+    cur = C.load_curriculum(a.task)
+    stop = {"signal": None}
+
+    def on_signal(signum, frame):
+        stop["signal"] = signum
+
+    old = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        results = C.run_curriculum(cur, a.seed, a.workers or default_workers(),
+                                   log=lambda line: err.print(line, markup=False),
+                                   should_stop=lambda: stop["signal"] is not None)
+    finally:
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
+    if a.json:
+        print(json.dumps([{"task": r.task, "status": r.status, "call": r.call, "eval_reward": r.eval_reward}
+                          for r in results]))
+    else:
+        for r in results:
+            out.print(f"{r.task}: {r.status}, {r.call}, eval reward {r.eval_reward:.4f}", markup=False)
+        out.print(f"library: {cur.library}", markup=False)
+    if stop["signal"] is not None:
         return 128 + int(stop["signal"])
     return EXIT_OK
 

@@ -65,10 +65,11 @@ def lift(program: A.Program, name: str, sig: Signature) -> Lifted:
     return Lifted(A.ProcDef(name, params, body), tuple(objects))
 
 
-def write_procedure(lifted: Lifted, library: str | Path, header: str = "") -> Path:
-    """Write the procedure as ``<library>/<name>.pbr`` (formatted, atomically)."""
+def write_procedure(lifted: Lifted, library: str | Path, header: str = "", imports: tuple[A.Import, ...] = ()) -> Path:
+    """Write the procedure as ``<library>/<name>.pbr`` (formatted, atomically), importing
+    the library procedures it calls."""
     path = Path(library) / f"{lifted.procedure.name}.pbr"
-    text = print_program(A.Program(procedures=(lifted.procedure,)), annotations=False)
+    text = print_program(A.Program(procedures=(lifted.procedure,), imports=imports), annotations=False)
     write_atomic(path, "".join(f"// {line}\n" for line in header.splitlines()) + text)
     return path
 

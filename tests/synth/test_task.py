@@ -80,7 +80,9 @@ def test_unknown_names_against_the_domain(tmp_path):
 def test_shipped_task_files_load():
     from pathlib import Path
 
-    files = sorted((Path(__file__).parents[2] / "tasks").rglob("*.toml"))
+    from pbrlang.synth.curriculum import is_curriculum
+
+    files = sorted(f for f in (Path(__file__).parents[2] / "tasks").rglob("*.toml") if not is_curriculum(f))
     assert len(files) >= 6
     for f in files:
         task = load_task(f)

@@ -1,0 +1,153 @@
+"""Curriculum synthesis (§4.3): tasks in order, each solved one lifted into the library.
+
+A curriculum file lists task files in order of complexity and names a library
+directory::
+
+    curriculum = ["findobject.toml", "multiroom-open.toml", "multiroom.toml"]
+    library = "lib"          # relative to this file
+    verify_seeds = 100       # how a procedure already in the library is re-checked
+
+Each task is synthesized with every procedure already in the library among its
+actions (all their well-typed ground instances, e.g. ``findobject(goal)``);
+its program is then lifted to ``def <task name>(o1: T1, ...)`` over the objects it
+uses (Fig. 18) and written to ``<library>/<task name>.pbr``, with the call that
+solves the task in its header.  A task whose procedure is already there and
+still reaches the threshold on ``verify_seeds`` seeds is skipped, so a stopped
+curriculum resumes where it was.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+from pbrlang.domains.base import make
+from pbrlang.lang import ast as A
+from pbrlang.lang.errors import Diagnostic, PbrError
+from pbrlang.lang.parser import parse
+from pbrlang.runtime.evaluate import SerialEvaluator
+from pbrlang.runtime.outcome import Budget
+from pbrlang.synth import driver
+from pbrlang.synth.library import load_library
+from pbrlang.synth.lift import lift, write_procedure
+from pbrlang.synth.task import Task, check_task, load_task, with_overrides
+
+_KEYS = {"curriculum": list, "library": str, "verify_seeds": int}
+CALL_HEADER = re.compile(r"^// call: (\w+)\(([^)]*)\)$", re.M)
+
+
+@dataclass(frozen=True)
+class Curriculum:
+    path: Path
+    tasks: tuple[Path, ...]
+    library: Path
+    verify_seeds: int = 100
+
+
+def is_curriculum(path: str | Path) -> bool:
+    try:
+        return "curriculum" in tomllib.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return False
+
+
+def load_curriculum(path: str | Path) -> Curriculum:
+    path = Path(path)
+    raw = tomllib.loads(path.read_text(encoding="utf-8"))
+    for key, value in raw.items():
+        if key not in _KEYS:
+            raise PbrError(Diagnostic(f"unknown key {key!r} in a curriculum file", str(path),
+                                      hint="allowed keys: " + ", ".join(sorted(_KEYS))))
+        if isinstance(value, bool) or not isinstance(value, _KEYS[key]):
+            raise PbrError(Diagnostic(f"{key!r} has the wrong type: {value!r}", str(path)))
+    if not raw.get("curriculum") or not all(isinstance(t, str) for t in raw["curriculum"]):
+        raise PbrError(Diagnostic("'curriculum' must be a non-empty list of task files", str(path)))
+    base = path.parent
+    return Curriculum(path, tuple(base / t for t in raw["curriculum"]), base / raw.get("library", "lib"),
+                      raw.get("verify_seeds", 100))
+
+
+@dataclass
+class StepResult:
+    task: str
+    status: str
+    """``solved``, ``skipped`` (its procedure verified), or the synthesis status."""
+    call: str
+    eval_reward: float
+    record: dict | None = None
+
+
+def _with_library(task: Task, lib: Path, domain) -> Task:
+    """The task with the library among its actions (every ground instance of each procedure)."""
+    task = with_overrides(task, library=str(lib.resolve()))
+    driver.prepare(task, domain)
+    procs = domain.library.procedures
+    extra = [f"{n}({', '.join(a)})" for n, a in domain.signature.ground_skills() if n in procs]
+    actions = list(task.actions) if task.actions is not None else [
+        f"{n}({', '.join(a)})" if a else n for n, a in domain.signature.ground_skills() if n not in procs] + ["return"]
+    return dataclasses.replace(task, actions=tuple(dict.fromkeys(actions + extra)))
+
+
+def procedure_name(task: Task) -> str:
+    """The task's name as an identifier (``multiroom-open`` gives ``multiroom_open``)."""
+    name = re.sub(r"\W", "_", task.name)
+    return name if not name[:1].isdigit() else f"task_{name}"
+
+
+def verify(lib: Path, task: Task, seeds: int) -> tuple[str, float] | None:
+    """``(call, reward)`` if the task's procedure is in the library and still solves it."""
+    file = lib / f"{procedure_name(task)}.pbr"
+    if not file.exists():
+        return None
+    m = CALL_HEADER.search(file.read_text(encoding="utf-8"))
+    if m is None:
+        return None
+    name, args = m.group(1), tuple(a.strip() for a in m.group(2).split(",") if a.strip())
+    domain = make(task.env, **task.env_args)
+    library = load_library(lib, domain.signature)
+    program = A.Program(body=(A.Call(name, args),), procedures=tuple(library.procedures.values()))
+    ev = SerialEvaluator().evaluate(program, domain, range(seeds), Budget(horizon=task.horizon))
+    call = f"{name}({', '.join(args)})"
+    return (call, ev.mean_reward) if ev.mean_reward >= task.threshold - 1e-9 else None
+
+
+def run_curriculum(
+    cur: Curriculum,
+    seed: int = 0,
+    workers: int = 1,
+    log: Callable[[str], None] = print,
+    should_stop: Callable[[], bool] | None = None,
+) -> list[StepResult]:
+    cur.library.mkdir(parents=True, exist_ok=True)
+    results = []
+    for i, file in enumerate(cur.tasks, 1):
+        task = load_task(file)
+        head = f"[{i}/{len(cur.tasks)}] {task.name}"
+        done = verify(cur.library, task, cur.verify_seeds)
+        if done is not None:
+            log(f"{head}: skipped, {done[0]} still solves it ({done[1]:.3f} over {cur.verify_seeds} seeds)")
+            results.append(StepResult(task.name, "skipped", done[0], done[1]))
+            continue
+        domain = make(task.env, **task.env_args)
+        task = _with_library(task, cur.library, domain)
+        check_task(task, domain.signature)
+        log(f"{head}: synthesizing with {len(domain.library.procedures)} library procedure(s)")
+        s = driver.synthesize(task, domain, task.sketch, seed, should_stop=should_stop, workers=workers)
+        r = s.record
+        program = parse(s.program_text)
+        pname = procedure_name(task)
+        lifted = lift(dataclasses.replace(program, imports=()), pname, domain.signature)
+        call = f"{pname}({', '.join(lifted.objects)})"
+        if r["status"] == "solved":
+            write_procedure(lifted, cur.library, header=f"{task.name}: lifted from the program PBR synthesized "
+                            f"(eval reward {r['eval_reward']:.4f})\ncall: {call}", imports=program.imports)
+        log(f"{head}: {r['status']}, eval reward {r['eval_reward']:.4f} in {r['search_time_s']:.1f} s"
+            + (f"; library gets {call}" if r["status"] == "solved" else "; not added to the library"))
+        results.append(StepResult(task.name, r["status"], call, r["eval_reward"], r))
+        if should_stop is not None and should_stop():
+            break
+    return results

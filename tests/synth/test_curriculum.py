@@ -1,0 +1,56 @@
+"""Curriculum synthesis: each solved task lifted into the library, later tasks call it, resumable."""
+
+import json
+
+from pbrlang.synth.curriculum import is_curriculum, load_curriculum
+from tests.cli.test_cli import assert_clean_error, pbr
+
+STEP1 = """env = "karel-fourcorners"
+name = "corners"
+sketch = "while (not present(marker)) { ??C1 } ??C2"
+actions = ["move", "turnLeft", "put(marker)"]
+eval_seeds = 20
+out_dir = "out"
+"""
+STEP2 = """env = "karel-fourcorners"
+name = "corners-again"
+sketch = "??C"
+actions = ["move"]
+eval_seeds = 20
+out_dir = "out"
+"""
+
+
+def test_curriculum_lifts_calls_and_resumes(tmp_path):
+    (tmp_path / "a.toml").write_text(STEP1)
+    (tmp_path / "b.toml").write_text(STEP2)
+    cur = tmp_path / "cur.toml"
+    cur.write_text('curriculum = ["a.toml", "b.toml"]\nlibrary = "lib"\nverify_seeds = 20\n')
+    assert is_curriculum(cur) and not is_curriculum(tmp_path / "a.toml")
+    r = pbr("synth", cur, "--json", "--workers", "1")
+    assert r.returncode == 0, r.stderr
+    steps = json.loads(r.stdout)
+    assert [s["status"] for s in steps] == ["solved", "solved"]
+    assert steps[1]["call"] == "corners_again(marker)" and steps[1]["eval_reward"] == 1.0
+    lib = tmp_path / "lib"
+    second = (lib / "corners_again.pbr").read_text()
+    assert 'import "corners";' in second and "corners(o1);" in second  # step 2 called step 1's procedure
+    assert "def corners(o1: Marker)" in (lib / "corners.pbr").read_text()
+    again = pbr("synth", cur, "--json", "--workers", "1")
+    assert [s["status"] for s in json.loads(again.stdout)] == ["skipped", "skipped"]
+    assert "still solves it" in again.stderr
+
+
+def test_bad_curriculum_files(tmp_path):
+    bad = tmp_path / "c.toml"
+    bad.write_text('curriculum = []\n')
+    assert_clean_error(pbr("synth", bad), "non-empty list")
+    bad.write_text('curriculum = ["a.toml"]\nlibray = "x"\n')
+    assert_clean_error(pbr("synth", bad), "unknown key 'libray'")
+
+
+def test_shipped_minigrid_curriculum_loads():
+    from pathlib import Path
+
+    cur = load_curriculum(Path(__file__).parents[2] / "tasks" / "minigrid" / "curriculum.toml")
+    assert len(cur.tasks) == 8 and all(t.exists() for t in cur.tasks)
