@@ -7,6 +7,8 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
+
 from tests.cli.test_cli import assert_clean_error, pbr
 
 TASKS = Path(__file__).parents[2] / "tasks" / "karel"
@@ -47,10 +49,11 @@ def test_synth_bad_inputs(tmp_path):
                        "searches for its own sketch")
 
 
-def test_synth_sigterm_writes_best_so_far(tmp_path):
+@pytest.mark.parametrize("extra", [(), ("--no-sketch", "--workers", "2")], ids=["prog", "pbr-with-pool"])
+def test_synth_sigterm_writes_best_so_far(tmp_path, extra):
     proc = subprocess.Popen(
         [sys.executable, "-m", "pbrlang", "synth", str(TASKS / "cleanhouse.toml"), "--out", str(tmp_path),
-         "--time-budget", "120", "--eval-seeds", "5", "--json"],
+         "--time-budget", "120", "--eval-seeds", "5", "--json", *extra],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
     time.sleep(4)
