@@ -251,13 +251,12 @@ class PBRProg:
 
     def _fresh(self, program: Program, hole: int) -> bool:
         """Whether ``hole`` is the body of a conditional LAZYBRANCH just added (cached per program)."""
-        key = (id(program), hole)
         cache = self._fresh_cache
         if cache[0] is not program:
             cache[0], cache[1] = program, {}
-        found = cache[1].get(key)
+        found = cache[1].get(hole)
         if found is None:
-            found = cache[1][key] = bool(find_pending_options(program.body, hole))
+            found = cache[1][hole] = bool(find_pending_options(program.body, hole))
         return found
 
     def evaluate(self, program: Program, known: tuple[int, float] | None = None,

@@ -17,7 +17,6 @@ from typing import Callable
 
 from pbrlang.domains.base import Domain
 from pbrlang.fileio import write_atomic
-from pbrlang.gcpause import paused_gc
 from pbrlang.lang import ast as A
 from pbrlang.lang.parser import parse
 from pbrlang.lang.printer import print_program
@@ -29,7 +28,7 @@ from pbrlang.synth.enum_sketches import EnumSketches
 from pbrlang.synth.leaves import SerialLeaves
 from pbrlang.synth.library import Library, load_library
 from pbrlang.synth.mcts import PBRSket, SketConfig
-from pbrlang.synth.program import Hole, Program, SketchError, finalize, from_ast, to_ast
+from pbrlang.synth.program import Hole, Program, SketchError, finalize, from_ast, literals, to_ast
 from pbrlang.synth.sketch import to_text
 from pbrlang.synth.task import Task
 
@@ -117,8 +116,7 @@ def configure(task: Task, domain: Domain, seed: int) -> SearchConfig:
 
 def conditions(config: SearchConfig) -> tuple[tuple[int, bool], ...]:
     """Loop conditions for sketches: every task predicate, positive and negated."""
-    mask = config.predicate_mask
-    return tuple((i, b) for i in range(mask.bit_length()) if mask >> i & 1 for b in (True, False))
+    return literals(config.predicate_mask)
 
 
 def sket_config(task: Task, config: SearchConfig) -> SketConfig:
@@ -159,10 +157,6 @@ class Search:
             raise SketchError(f"unknown method {method!r}; have {', '.join(METHODS)}")
 
     def run(self, progress, should_stop) -> tuple[ProgResult, dict]:
-        with paused_gc():
-            return self._run(progress, should_stop)
-
-    def _run(self, progress, should_stop) -> tuple[ProgResult, dict]:
         t = self.task
         try:
             if self.mcts is None:

@@ -24,8 +24,9 @@ import time
 from typing import Callable, Iterator
 
 from pbrlang.domains.base import Domain
+from pbrlang.gcpause import paused_gc
 from pbrlang.synth.complete import ProgResult, SearchConfig, SearchStats, queue_priority, skill_table
-from pbrlang.synth.program import Act, Hole, If, Program, While, cost, finalize, replace_hole
+from pbrlang.synth.program import Act, Hole, If, Program, While, cost, finalize, literals, replace_hole
 from pbrlang.synth.rules import run_plain
 
 
@@ -39,8 +40,7 @@ class _Enumerator:
         self.skills = skill_table(domain, config)
         self.alpha = domain.abstraction()
         self.cycles = domain.cycle_keys() if config.skip_cycles else None
-        mask = config.predicate_mask
-        self.conditions = tuple((i, b) for i in range(mask.bit_length()) if mask >> i & 1 for b in (True, False))
+        self.conditions = literals(config.predicate_mask)
         self.loops = loops
         self.seeds: list[int] = list(config.train_seeds)
         self.stats = SearchStats()
@@ -129,6 +129,10 @@ class EnumR(_Enumerator):
         self.stats.queue_max = max(self.stats.queue_max, len(self.queue))
 
     def run(self, time_budget=None, max_candidates=None, progress: Callable | None = None, should_stop=None) -> ProgResult:
+        with paused_gc():
+            return self._run(time_budget, max_candidates, progress, should_stop)
+
+    def _run(self, time_budget, max_candidates, progress, should_stop) -> ProgResult:
         start = time.perf_counter()
         deadline = None if time_budget is None else start + time_budget
         cand_limit = None if max_candidates is None else self.stats.candidates + max_candidates
@@ -193,6 +197,10 @@ class EnumS(_Enumerator):
                             yield If(b, then, orelse), 1 + j
 
     def run(self, time_budget=None, max_candidates=None, progress: Callable | None = None, should_stop=None) -> ProgResult:
+        with paused_gc():
+            return self._run(time_budget, max_candidates, progress, should_stop)
+
+    def _run(self, time_budget, max_candidates, progress, should_stop) -> ProgResult:
         start = time.perf_counter()
         deadline = None if time_budget is None else start + time_budget
         cand_limit = None if max_candidates is None else self.stats.candidates + max_candidates

@@ -41,12 +41,13 @@ class EnumSketches:
         return self.sketches
 
     def _next(self) -> tuple | None:
+        """The next sketch of the current round (None once every sketch is exhausted)."""
         while True:
             if self.position >= len(self.sketches) or loops(self.sketches[self.position]) > self.round:
+                if len(self.reports) == len(self.sketches) and all(r.status == "exhausted" for r in self.reports.values()):
+                    return None
                 self.round += 1
                 self.position = 0
-                if self.round > 10_000:
-                    return None
             sk = self.sketches[self.position]
             self.position += 1
             if loops(sk) <= self.round and (sk not in self.reports or self.reports[sk].status != "exhausted"):

@@ -14,7 +14,6 @@ from dataclasses import dataclass
 from typing import Protocol
 
 from pbrlang.domains.base import Domain, make
-from pbrlang.gcpause import paused_gc
 from pbrlang.synth.complete import PBRProg, SearchConfig, SearchStats
 from pbrlang.synth.enum import EnumR
 from pbrlang.synth.program import Program
@@ -83,8 +82,7 @@ def simulate_leaf(searches: dict, domain: Domain, config: SearchConfig, low: str
     search = searches.get(leaf)
     if search is None:
         search = searches[leaf] = leaf_search(domain, leaf, config, low)
-    with paused_gc():
-        result = search.run(max_candidates=candidates)
+    result = search.run(max_candidates=candidates)
     quality = leaf_quality(search, result)
     return LeafReport(leaf, quality, result.status, result.program, tuple(search.seeds), dataclasses.replace(result.stats))
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 from pathlib import Path
+from typing import Callable
 
 from pbrlang.fileio import write_atomic
 from pbrlang.lang import ast as A
@@ -40,27 +41,7 @@ def lift(program: A.Program, name: str, sig: Signature) -> Lifted:
             objects[obj] = f"o{len(objects) + 1}"
         return objects[obj]
 
-    def cond(c: A.Cond) -> A.Cond:
-        if isinstance(c, A.Pred):
-            return dataclasses.replace(c, args=tuple(param(a) for a in c.args))
-        if isinstance(c, A.Not):
-            return dataclasses.replace(c, arg=cond(c.arg))
-        return dataclasses.replace(c, args=tuple(cond(a) for a in c.args))
-
-    def stmts(body: tuple[A.Stmt, ...]) -> tuple[A.Stmt, ...]:
-        out = []
-        for s in body:
-            s = dataclasses.replace(s, pre=None, post=None, comments=(), inline=(), trailing=())
-            if isinstance(s, A.Call):
-                s = dataclasses.replace(s, args=tuple(param(a) for a in s.args))
-            elif isinstance(s, A.While):
-                s = dataclasses.replace(s, cond=cond(s.cond), body=stmts(s.body))
-            elif isinstance(s, A.If):
-                s = dataclasses.replace(s, cond=cond(s.cond), then=stmts(s.then), orelse=stmts(s.orelse))
-            out.append(s)
-        return tuple(out)
-
-    body = stmts(program.body)
+    body = rename(program.body, param, strip=True)
     params = tuple(A.Param(p, sig.type_of(obj)) for obj, p in objects.items())
     return Lifted(A.ProcDef(name, params, body), tuple(objects))
 
@@ -79,19 +60,27 @@ def bind(procedure: A.ProcDef, objects: tuple[str, ...]) -> tuple[A.Stmt, ...]:
     if len(objects) != len(procedure.params):
         raise ValueError(f"{procedure.name} takes {len(procedure.params)} objects, got {len(objects)}")
     env = {p.name: o for p, o in zip(procedure.params, objects)}
+    return rename(procedure.body, lambda a: env.get(a, a))
+
+
+def rename(body: tuple[A.Stmt, ...], arg: Callable[[str], str], strip: bool = False) -> tuple[A.Stmt, ...]:
+    """``body`` with every object argument ``a`` (of calls and predicates) replaced by
+    ``arg(a)``; ``strip`` also drops annotations and comments."""
 
     def cond(c: A.Cond) -> A.Cond:
         if isinstance(c, A.Pred):
-            return dataclasses.replace(c, args=tuple(env.get(a, a) for a in c.args))
+            return dataclasses.replace(c, args=tuple(arg(a) for a in c.args))
         if isinstance(c, A.Not):
             return dataclasses.replace(c, arg=cond(c.arg))
         return dataclasses.replace(c, args=tuple(cond(a) for a in c.args))
 
-    def stmts(body: tuple[A.Stmt, ...]) -> tuple[A.Stmt, ...]:
+    def stmts(block: tuple[A.Stmt, ...]) -> tuple[A.Stmt, ...]:
         out = []
-        for s in body:
+        for s in block:
+            if strip:
+                s = dataclasses.replace(s, pre=None, post=None, comments=(), inline=(), trailing=())
             if isinstance(s, A.Call):
-                s = dataclasses.replace(s, args=tuple(env.get(a, a) for a in s.args))
+                s = dataclasses.replace(s, args=tuple(arg(a) for a in s.args))
             elif isinstance(s, A.While):
                 s = dataclasses.replace(s, cond=cond(s.cond), body=stmts(s.body))
             elif isinstance(s, A.If):
@@ -99,4 +88,4 @@ def bind(procedure: A.ProcDef, objects: tuple[str, ...]) -> tuple[A.Stmt, ...]:
             out.append(s)
         return tuple(out)
 
-    return stmts(procedure.body)
+    return stmts(body)

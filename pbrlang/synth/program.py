@@ -83,6 +83,11 @@ class Program:
 # ----- structure ---------------------------------------------------------------
 
 
+def literals(mask: int) -> tuple[Lit, ...]:
+    """Every condition over the ground predicates in ``mask``: each one, then its negation."""
+    return tuple((i, b) for i in range(mask.bit_length()) if mask >> i & 1 for b in (True, False))
+
+
 def cost(stmts: tuple) -> float:
     """COST(epsilon): the sum of the costs of the production rules used."""
     total = 0.0
