@@ -95,6 +95,76 @@ def test_same_seed_same_world_and_copies_are_independent():
     assert c.snapshot() != a.snapshot() and a.snapshot() == b.snapshot()
 
 
+@pytest.mark.parametrize("task", IDS)
+def test_a_copy_steps_exactly_like_a_deep_copy_and_leaves_the_original_alone(task):
+    """``MiniGridWorld.copy`` copies only what ``step`` mutates: check that claim on
+    random action sequences (every action, pick-ups, drops and toggles included)."""
+    import copy
+    import random
+
+    d = make(task)
+    rng = random.Random(task)
+    for seed in range(4):
+        start = d.reset(seed)
+        before = start.snapshot()
+        fast, slow = start.copy(), start.copy()
+        slow.env = copy.deepcopy(start.env)
+        for _ in range(300):
+            action = rng.randrange(7)
+            if rng.random() < 0.3:  # walk towards objects more often than at random
+                action = 2
+            r_fast, r_slow = fast.step(action), slow.step(action)
+            assert r_fast == r_slow and fast.snapshot() == slow.snapshot()
+            if fast.done:
+                break
+        assert start.snapshot() == before
+
+
+def test_left_and_right_see_along_the_row_until_sight_is_blocked():
+    from minigrid.core.world_object import Door, Goal, Key, Wall
+
+    d = make("minigrid-findobject", size=9)
+    w = d.reset(0)
+    env = w.env
+    for x in range(1, 8):
+        for y in range(1, 8):
+            env.grid.set(x, y, None)
+    place(w, (4, 4), 3)  # facing north: left is west, right is east
+    left, right, present = (d.predicate(n) for n in ("leftIs", "rightIs", "present"))
+    env.grid.set(1, 4, Goal())  # three cells west: within the view
+    assert left(w, "goal") and not right(w, "goal") and not present(w, "goal")
+    env.grid.set(2, 4, Wall())  # a wall in between blocks sight
+    assert not left(w, "goal") and left(w, "wall")
+    env.grid.set(7, 4, Key())  # three cells east, in sight
+    assert right(w, "key")
+    env.grid.set(6, 4, Door("red", is_open=True))  # an open door lets sight through
+    assert right(w, "key") and right(w, "door")
+    env.grid.set(6, 4, Door("red"))  # a closed one does not
+    assert not right(w, "key") and right(w, "closedDoor")
+    env.grid.set(2, 4, None)
+    assert left(w, "goal")
+    place(w, (5, 4), 3)  # the goal now four cells west: beyond the agent's view
+    assert not left(w, "goal")
+
+
+@pytest.mark.parametrize("task", IDS)
+def test_the_one_look_abstraction_equals_the_predicates(task):
+    import random
+
+    from pbrlang.domains.base import Domain
+
+    d = make(task)
+    fast, slow = d.abstraction(), Domain.abstraction(d)
+    rng = random.Random(task)
+    for seed in range(3):
+        w = d.reset(seed)
+        for _ in range(200):
+            assert fast(w) == slow(w)
+            w.step(rng.choice((0, 1, 2, 2, 2, 3, 4, 5)))
+            if w.done:
+                break
+
+
 def test_cycle_skipping_is_exact_on_minigrid():
     d = make("minigrid-crossing")
     spin = Program((While((3, True), (Act("turnLeft"),)),), 0)  # while (frontIsClear()) turnLeft

@@ -48,9 +48,22 @@ MINIGRID_SIGNATURE = Signature(
 # MiniGrid's action numbers (minigrid.core.actions.Actions); DONE does nothing but
 # take a step: what pickUp(o) / put(o) do when o is not in front / not carried.
 LEFT, RIGHT, FORWARD, PICKUP, DROP, TOGGLE, DONE = range(7)
+_STEPS = ((1, 0), (0, 1), (-1, 0), (0, -1))  # MiniGrid's agent_dir 0..3 (east, south, west, north)
+_TURN = {"front": 0, "right": 1, "left": 3}
 
 
-_SHARED = frozenset({"observation_space", "action_space", "actions", "reward_range", "_np_random", "gen_obs"})
+_MUTABLE = frozenset({"door", "key", "ball", "box"})
+"""Object types that ``step`` mutates (a door's state, a carried object's position)."""
+
+
+def _copy_object(obj, copies: dict):
+    """A copy of a mutable object, one per original (``copies`` maps ids)."""
+    new = copies.get(id(obj))
+    if new is None:
+        new = copies[id(obj)] = copy.copy(obj)
+        if getattr(obj, "contains", None) is not None:
+            new.contains = _copy_object(obj.contains, copies)
+    return new
 
 
 class MiniGridWorld:
@@ -65,11 +78,24 @@ class MiniGridWorld:
         self.raw_reward = 0.0
 
     def copy(self) -> "MiniGridWorld":
-        """An independent episode state; the spaces and the RNG (which MiniGrid's
-        ``step`` never uses) are shared, a third of ``deepcopy``'s time."""
+        """An independent episode state.  Only what ``step`` can change is copied: the
+        environment's own fields, the grid's cell list and the objects that doors,
+        pick-ups and drops mutate (doors, keys, balls, boxes).  Walls, goals, lava,
+        the spaces and the RNG (which ``step`` never uses) are shared."""
         env = self.env
-        memo = {id(v): v for k, v in vars(env).items() if k in _SHARED}
-        new = MiniGridWorld(copy.deepcopy(env, memo))
+        new_env = copy.copy(env)
+        copies: dict[int, Any] = {}
+        cells = env.grid.grid[:]
+        for i, obj in enumerate(cells):
+            if obj is not None and obj.type in _MUTABLE:
+                cells[i] = _copy_object(obj, copies)
+        grid = copy.copy(env.grid)
+        grid.grid = cells
+        new_env.grid = grid
+        for name, value in vars(env).items():  # the carried object, UnlockPickup's box, ...
+            if getattr(value, "type", None) in _MUTABLE:
+                setattr(new_env, name, _copy_object(value, copies))
+        new = MiniGridWorld(new_env)
         new.done, new.success, new.raw_reward = self.done, self.success, self.raw_reward
         return new
 
@@ -86,18 +112,28 @@ class MiniGridWorld:
 
     def cell(self, offset: str):
         """The object in front of (``front``), left of or right of the agent, or None."""
+        return self.ray(offset, 1)[0]
+
+    def ray(self, offset: str, reach: int = 0) -> list:
+        """The cells the agent sees in a straight line ``front``, ``left`` or ``right``
+        within ``reach`` cells (default: its view, ``agent_view_size // 2``), nearest
+        first, up to and including the first one that blocks sight (a wall, a closed door)."""
         env = self.env
         x, y = env.agent_pos
-        dx, dy = env.dir_vec
-        if offset == "front":
-            cx, cy = x + dx, y + dy
-        elif offset == "left":
-            cx, cy = x + dy, y - dx
-        else:
-            cx, cy = x - dy, y + dx
-        if not (0 <= cx < env.width and 0 <= cy < env.height):
-            return "wall"
-        return env.grid.get(cx, cy)
+        dx, dy = _STEPS[(env.agent_dir + _TURN[offset]) % 4]
+        grid = env.grid
+        width, height, cells = grid.width, grid.height, grid.grid
+        seen = []
+        for k in range(1, (reach or env.agent_view_size // 2) + 1):
+            cx, cy = x + k * dx, y + k * dy
+            if not (0 <= cx < width and 0 <= cy < height):
+                seen.append("wall")
+                break
+            obj = cells[cy * width + cx]
+            seen.append(obj)
+            if obj is not None and not obj.see_behind():
+                break
+        return seen
 
     def snapshot(self) -> tuple:
         """Everything the future depends on (agent pose, carried object, the grid)."""
@@ -123,6 +159,26 @@ def _is(obj, name: str) -> bool:
     if name == "lockedDoor":
         return t == "door" and obj.is_locked
     return t == name
+
+
+def _names(obj) -> tuple[str, ...]:
+    """The object names ``obj`` answers to (``_is(obj, n)`` for exactly these ``n``)."""
+    if obj is None:
+        return ()
+    if obj == "wall":
+        return ("wall",)
+    if obj.type == "door":
+        if obj.is_locked:
+            return ("door", "lockedDoor")
+        return ("door",) if obj.is_open else ("door", "closedDoor")
+    return (obj.type,)
+
+
+def _sees(cells: list, name: str) -> bool:
+    for obj in cells:
+        if _is(obj, name):
+            return True
+    return False
 
 
 def _clear(obj) -> bool:
@@ -183,9 +239,9 @@ class MiniGridTask(Domain):
         if name == "present":
             return lambda w, o: _is(w.cell("front"), o)
         if name == "leftIs":
-            return lambda w, o: _is(w.cell("left"), o)
+            return lambda w, o: _sees(w.ray("left"), o)
         if name == "rightIs":
-            return lambda w, o: _is(w.cell("right"), o)
+            return lambda w, o: _sees(w.ray("right"), o)
         if name == "frontIsClear":
             return lambda w: _clear(w.cell("front"))
         if name == "leftIsClear":
@@ -193,6 +249,39 @@ class MiniGridTask(Domain):
         if name == "rightIsClear":
             return lambda w: _clear(w.cell("right"))
         raise KeyError(name)
+
+    def abstraction(self) -> Callable[[MiniGridWorld], int]:
+        """The same bits as :meth:`Domain.abstraction`, from one look in each direction
+        instead of one per ground predicate."""
+        present, left, right = {}, {}, {}
+        clear = [0, 0, 0]  # front, left, right
+        for i, (name, args) in enumerate(self.signature.ground_predicates()):
+            table = {"present": present, "leftIs": left, "rightIs": right}.get(name)
+            if table is not None:
+                table[args[0]] = 1 << i
+            else:
+                clear[("frontIsClear", "leftIsClear", "rightIsClear").index(name)] = 1 << i
+        front_clear, left_clear, right_clear = clear
+
+        def alpha(world: MiniGridWorld) -> int:
+            seen_left, seen_right = world.ray("left"), world.ray("right")
+            front = world.ray("front", 1)[0]
+            bits = front_clear if _clear(front) else 0
+            if _clear(seen_left[0]):
+                bits |= left_clear
+            if _clear(seen_right[0]):
+                bits |= right_clear
+            for o in _names(front):
+                bits |= present.get(o, 0)
+            for obj in seen_left:
+                for o in _names(obj):
+                    bits |= left.get(o, 0)
+            for obj in seen_right:
+                for o in _names(obj):
+                    bits |= right.get(o, 0)
+            return bits
+
+        return alpha
 
     def skill(self, name: str) -> Callable[..., float]:
         if name == "move":
