@@ -121,7 +121,7 @@ def bench_karel(s: BenchSettings, log: Callable[[str], None] = print) -> dict:
     """Run what the chosen tables need (skipping finished runs) and write JSON and Markdown."""
     s.out.mkdir(parents=True, exist_ok=True)
     json_path = s.out / "karel.json"
-    data = json.loads(json_path.read_text()) if json_path.exists() else {"runs": {}, "large": {}}
+    data = _load(json_path, {"runs": {}, "large": {}})
     variants = list(dict.fromkeys(v for t in s.tables for v in TABLE_VARIANTS[t]))
     if s.methods:
         variants = [v for v in variants if v.method in s.methods]
@@ -141,10 +141,10 @@ def bench_karel(s: BenchSettings, log: Callable[[str], None] = print) -> dict:
                 data["runs"][key]["variant"] = v.label
                 log(f"{v.label:16s} {name:13s} trial {trial}: {r['status']:9s} eval {r['eval_reward']:.3f} "
                     f"in {r['search_time_s']:.2f} s ({r['candidates']:,} candidates; {time.perf_counter() - t0:.1f} s wall)")
-                _save(data, json_path, s)
+                _save(data, json_path, s.workers)
     if "4" in s.tables:
         _large(data, s, log)
-        _save(data, json_path, s)
+        _save(data, json_path, s.workers)
     md = render(data, s)
     write_atomic(s.out / "karel.md", md)
     return data
@@ -168,8 +168,13 @@ def _large(data: dict, s: BenchSettings, log) -> None:
             log(f"Table 4 {name:13s} trial {trial}: {ev.mean_reward:.3f} at 100x100 over {n} seeds")
 
 
-def _save(data: dict, path: Path, s: BenchSettings) -> None:
-    data["machine"] = f"{platform.node()} ({platform.machine()}, CPython {platform.python_version()}, workers {s.workers})"
+def _load(path: Path, empty: dict) -> dict:
+    """The results so far (a bench resumes from them), or ``empty``."""
+    return json.loads(path.read_text()) if path.exists() else empty
+
+
+def _save(data: dict, path: Path, workers: int) -> None:
+    data["machine"] = f"{platform.node()} ({platform.machine()}, CPython {platform.python_version()}, workers {workers})"
     data["date"] = datetime.date.today().isoformat()
     write_atomic(path, json.dumps(data, indent=1) + "\n")
 

@@ -413,6 +413,7 @@ def _synth_curriculum(a: argparse.Namespace, C) -> int:
     import signal
 
     from pbrlang.parallel import default_workers
+    from pbrlang.synth import driver
 
     cur = C.load_curriculum(a.task)
     stop = {"signal": None}
@@ -421,10 +422,18 @@ def _synth_curriculum(a: argparse.Namespace, C) -> int:
         stop["signal"] = signum
 
     old = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
+    def display(task):
+        if a.json or not err.is_terminal:
+            return None, None
+        return _synth_display(task, driver.method_label(driver.default_method(task.sketch), task.sketch))
+
+    overrides = {"time_budget_s": a.time_budget, "max_candidates": a.max_candidates, "eval_seeds": a.eval_seeds,
+                 "lam": a.lam, "eval_scope": a.eval_scope}
     try:
         results = C.run_curriculum(cur, a.seed, a.workers or default_workers(),
                                    log=lambda line: err.print(line, markup=False),
-                                   should_stop=lambda: stop["signal"] is not None)
+                                   should_stop=lambda: stop["signal"] is not None,
+                                   out_dir=Path(a.out) if a.out else None, display=display, overrides=overrides)
     finally:
         for sig, handler in old.items():
             signal.signal(sig, handler)
@@ -482,21 +491,52 @@ def cmd_bench(a: argparse.Namespace) -> int:
 
     from pbrlang.synth.driver import METHODS
 
-    if a.trials < 1 or a.eval_seeds < 1 or a.budget <= 0:
+    if a.trials < 1 or (a.eval_seeds is not None and a.eval_seeds < 1) or (a.budget is not None and a.budget <= 0):
         raise UsageError("--trials and --eval-seeds must be at least 1, and --budget positive")
+    workers = a.workers if a.workers else default_workers()
+    log = lambda line: err.print(line, markup=False)  # noqa: E731
+    if a.suite == "minigrid":
+        return _bench_minigrid(a, listed, workers, log)
+    if a.curriculum is not None:
+        raise UsageError("--curriculum goes with the minigrid suite")
     settings = bench.BenchSettings(
         tables=listed(a.tables, tuple(bench.TABLE_VARIANTS), "table") or tuple(bench.TABLE_VARIANTS),
         tasks=listed(a.tasks, bench.KAREL_TASKS, "task") or bench.KAREL_TASKS,
         methods=listed(a.methods, METHODS, "method"),
         trials=a.trials,
-        eval_seeds=a.eval_seeds,
-        budget=a.budget,
-        workers=a.workers if a.workers else default_workers(),
+        eval_seeds=a.eval_seeds or 1000,
+        budget=a.budget or 600.0,
+        workers=workers,
         out=Path(a.out),
     )
-    bench.bench_karel(settings, log=lambda line: err.print(line, markup=False))
+    bench.bench_karel(settings, log=log)
     out.print((settings.out / "karel.md").read_text(), markup=False, end="")
     err.print(f"wrote {settings.out / 'karel.md'} and {settings.out / 'karel.json'}", markup=False)
+    return EXIT_OK
+
+
+def _bench_minigrid(a: argparse.Namespace, listed, workers: int, log) -> int:
+    from pbrlang import bench_minigrid as M
+    from pbrlang.synth.curriculum import load_curriculum
+    from pbrlang.synth.task import load_task
+
+    if a.tables is not None or a.methods is not None:
+        raise UsageError("--tables and --methods go with the karel suite; minigrid runs the curriculum, "
+                         "PBR without it, and larger rooms")
+    curriculum = Path(a.curriculum) if a.curriculum else M.CURRICULUM
+    names = tuple(load_task(f).name for f in load_curriculum(curriculum).tasks)
+    settings = M.MiniGridBench(
+        trials=a.trials,
+        eval_seeds=a.eval_seeds or 5000,
+        budget=a.budget,
+        workers=workers,
+        out=Path(a.out),
+        scratch_tasks=listed(a.tasks, names, "task") or tuple(n for n in M.FIG20 if n in names),
+        curriculum=curriculum,
+    )
+    M.bench_minigrid(settings, log=log)
+    out.print((settings.out / "minigrid.md").read_text(), markup=False, end="")
+    err.print(f"wrote {settings.out / 'minigrid.md'} and {settings.out / 'minigrid.json'}", markup=False)
     return EXIT_OK
 
 
@@ -583,16 +623,19 @@ def build_parser() -> argparse.ArgumentParser:
     y.add_argument("--env-arg", action="append", default=[], metavar="K=V")
     y.set_defaults(func=cmd_synth)
 
-    b = sub.add_parser("bench", help="regenerate the paper's tables (Karel: 1, 2, 4, 5, 6, 7)")
-    b.add_argument("suite", choices=["karel"], help="benchmark suite")
-    b.add_argument("--tables", metavar="T,..", help="tables to make (default all: 1,2,4,5,6,7)")
-    b.add_argument("--methods", metavar="M,..", help="only these methods (pbr, prog, enums, enumr, sket+enumr, enums+prog)")
-    b.add_argument("--tasks", metavar="T,..", help="only these tasks (default: the 6 LEAPS tasks and doorkey)")
+    b = sub.add_parser("bench", help="regenerate the paper's tables (Karel: 1, 2, 4, 5, 6, 7; MiniGrid: Fig. 21, Table 8)")
+    b.add_argument("suite", choices=["karel", "minigrid"], help="benchmark suite")
+    b.add_argument("--tables", metavar="T,..", help="karel: tables to make (default all: 1,2,4,5,6,7)")
+    b.add_argument("--methods", metavar="M,..", help="karel: only these methods (pbr, prog, enums, enumr, sket+enumr, enums+prog)")
+    b.add_argument("--tasks", metavar="T,..", help="karel: only these tasks (default: the 6 LEAPS tasks and doorkey); "
+                   "minigrid: the tasks also run without the curriculum (default: the six of Fig. 20)")
+    b.add_argument("--curriculum", metavar="FILE", help="minigrid: the curriculum (default tasks/minigrid/curriculum.toml)")
     b.add_argument("--trials", type=int, default=5, metavar="K", help="runs per cell, run seeds 0..K-1 (default 5)")
-    b.add_argument("--eval-seeds", type=int, default=1000, metavar="N", help="evaluation seeds (default 1000)")
-    b.add_argument("--budget", type=float, default=600.0, metavar="S", help="time budget per run in seconds (default 600)")
+    b.add_argument("--eval-seeds", type=int, metavar="N", help="evaluation seeds (default: karel 1000, minigrid 5000)")
+    b.add_argument("--budget", type=float, metavar="S",
+                   help="time budget per run in seconds (default: karel 600, minigrid each task file's)")
     b.add_argument("--workers", type=int, metavar="N", help="worker processes per run (default: the machine's cores)")
-    b.add_argument("--out", default="out/bench", metavar="DIR", help="where karel.json and karel.md go (default out/bench)")
+    b.add_argument("--out", default="out/bench", metavar="DIR", help="where <suite>.json and <suite>.md go (default out/bench)")
     b.set_defaults(func=cmd_bench)
 
     e = sub.add_parser("envs", help="list domains, or print one's signature")

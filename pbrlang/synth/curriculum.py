@@ -121,22 +121,40 @@ def run_curriculum(
     workers: int = 1,
     log: Callable[[str], None] = print,
     should_stop: Callable[[], bool] | None = None,
+    out_dir: Path | None = None,
+    display: Callable | None = None,
+    overrides: dict | None = None,
+    on_result: Callable[[StepResult], None] | None = None,
 ) -> list[StepResult]:
+    """Synthesize the tasks in order.  Each task's program and record go to ``out_dir``
+    (default: the task's own ``out_dir``) as ``pbrlang synth`` writes them;
+    ``display(task)`` may return ``(live, progress)`` for a live view of each search;
+    ``overrides`` are task settings applied to every task (e.g. ``time_budget_s``);
+    ``on_result`` is told each task's result as soon as it is known."""
     cur.library.mkdir(parents=True, exist_ok=True)
     results = []
     for i, file in enumerate(cur.tasks, 1):
-        task = load_task(file)
+        task = with_overrides(load_task(file), **(overrides or {}))
         head = f"[{i}/{len(cur.tasks)}] {task.name}"
         done = verify(cur.library, task, cur.verify_seeds)
         if done is not None:
             log(f"{head}: skipped, {done[0]} still solves it ({done[1]:.3f} over {cur.verify_seeds} seeds)")
             results.append(StepResult(task.name, "skipped", done[0], done[1]))
+            if on_result is not None:
+                on_result(results[-1])
             continue
         domain = make(task.env, **task.env_args)
         task = _with_library(task, cur.library, domain)
         check_task(task, domain.signature)
         log(f"{head}: synthesizing with {len(domain.library.procedures)} library procedure(s)")
-        s = driver.synthesize(task, domain, task.sketch, seed, should_stop=should_stop, workers=workers)
+        live, progress = display(task) if display is not None else (None, None)
+        try:
+            s = driver.synthesize(task, domain, task.sketch, seed, progress, should_stop=should_stop, workers=workers)
+        finally:
+            if live is not None:
+                live.stop()
+        prog_path, _ = driver.write_outputs(s, Path(out_dir) if out_dir is not None else task.output_dir(),
+                                            annotate=False)
         r = s.record
         program = parse(s.program_text)
         pname = procedure_name(task)
@@ -146,8 +164,11 @@ def run_curriculum(
             write_procedure(lifted, cur.library, header=f"{task.name}: lifted from the program PBR synthesized "
                             f"(eval reward {r['eval_reward']:.4f})\ncall: {call}", imports=program.imports)
         log(f"{head}: {r['status']}, eval reward {r['eval_reward']:.4f} in {r['search_time_s']:.1f} s"
-            + (f"; library gets {call}" if r["status"] == "solved" else "; not added to the library"))
+            + (f"; library gets {call}" if r["status"] == "solved" else "; not added to the library")
+            + f"; wrote {prog_path}" + (f" (run it with --lib {cur.library})" if program.imports else ""))
         results.append(StepResult(task.name, r["status"], call, r["eval_reward"], r))
+        if on_result is not None:
+            on_result(results[-1])
         if should_stop is not None and should_stop():
             break
     return results

@@ -197,3 +197,18 @@ def test_run_a_program_on_minigrid(tmp_path):
     # MiniGrid's own discounted reward, per episode and on average: below the success count
     assert 0 < rec["mean_raw_reward"] < rec["success_rate"]
     assert all((e["raw_reward"] > 0) == e["success"] for e in rec["per_episode"])
+
+
+def test_unlockpickup_is_minigrids_own_and_takes_a_room_size():
+    import gymnasium as gym
+    import minigrid  # noqa: F401  (registers MiniGrid's ids)
+
+    d = make("minigrid-unlockpickup")
+    ref = gym.make("MiniGrid-UnlockPickup-v0").unwrapped
+    for seed in range(3):
+        ref.reset(seed=seed)
+        w = d.reset(seed)
+        assert (w.env.grid.encode() == ref.grid.encode()).all() and tuple(w.env.agent_pos) == tuple(ref.agent_pos)
+        assert d.horizon == ref.max_steps
+    big = make("minigrid-unlockpickup", room_size=8)
+    assert big.reset(0).env.width == 15 and big.horizon == 8 * 8**2

@@ -36,6 +36,12 @@ def test_curriculum_lifts_calls_and_resumes(tmp_path):
     second = (lib / "corners_again.pbr").read_text()
     assert 'import "corners";' in second and "corners(o1);" in second  # step 2 called step 1's procedure
     assert "def corners(o1: Marker)" in (lib / "corners.pbr").read_text()
+    # each task's whole program is written too, and runs on its own against the library
+    assert (tmp_path / "out" / "corners.json").exists()
+    run = pbr("run", tmp_path / "out" / "corners-again.pbr", "--env", "karel-fourcorners", "--lib", lib,
+              "--seeds", "5", "--json", "--no-episodes")
+    assert run.returncode == 0, run.stderr
+    assert json.loads(run.stdout)["mean_reward"] == 1.0
     again = pbr("synth", cur, "--json", "--workers", "1")
     assert [s["status"] for s in json.loads(again.stdout)] == ["skipped", "skipped"]
     assert "still solves it" in again.stderr

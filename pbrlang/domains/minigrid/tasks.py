@@ -396,10 +396,22 @@ class DoorKey(MiniGridTask):
 class UnlockPickup(MiniGridTask):
     """UnlockPickup: unlock the door and pick up the box behind it (MiniGrid-UnlockPickup)."""
 
-    def make_env(self, max_steps=None):
+    ARGS = ("room_size",)
+
+    def make_env(self, room_size=6, max_steps=None):
+        from minigrid.core.constants import COLOR_NAMES
+        from minigrid.core.mission import MissionSpace
+        from minigrid.core.roomgrid import RoomGrid
         from minigrid.envs.unlockpickup import UnlockPickupEnv
 
-        return UnlockPickupEnv(max_steps=max_steps)
+        class Env(UnlockPickupEnv):
+            def __init__(self):  # MiniGrid fixes room_size = 6; the rest is UnlockPickupEnv's
+                RoomGrid.__init__(self, mission_space=MissionSpace(mission_func=self._gen_mission,
+                                                                   ordered_placeholders=[COLOR_NAMES]),
+                                  num_rows=1, num_cols=2, room_size=room_size,
+                                  max_steps=max_steps or 8 * room_size**2)
+
+        return Env()
 
 
 class FindObject(MiniGridTask):

@@ -1,0 +1,215 @@
+"""``pbrlang bench minigrid``: curriculum synthesis on MiniGrid (§5.2, Fig. 21, Table 8).
+
+Three parts, all written to ``<out>/minigrid.json`` after every run (a stopped
+bench keeps what it finished; running it again skips what is there) and
+rendered to ``<out>/minigrid.md``:
+
+- **curriculum**: the curriculum file, ``trials`` times (run seed = trial), each
+  trial with its own library ``<out>/minigrid/trial<k>/lib`` and its programs
+  beside it; every task evaluated on ``eval_seeds`` seeds (Fig. 21: 5000).
+- **scratch**: the same tasks by full PBR without the library, with the same
+  budget (the paper's "without curriculum synthesis").
+- **larger**: every curriculum program evaluated on larger rooms than it was
+  synthesized on (``LARGER``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import statistics
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+from pbrlang.bench import ROOT, _isolated, _load, _save
+from pbrlang.domains.base import make
+from pbrlang.fileio import write_atomic
+from pbrlang.lang.parser import parse
+from pbrlang.parallel import evaluator
+from pbrlang.runtime.outcome import Budget
+from pbrlang.synth import driver
+from pbrlang.synth.curriculum import load_curriculum, procedure_name, run_curriculum
+from pbrlang.synth.library import load_library
+from pbrlang.synth.task import load_task, with_overrides
+
+CURRICULUM = ROOT / "tasks" / "minigrid" / "curriculum.toml"
+FIG20 = ("crossing", "lavacrossing", "multiroom", "lockedroom", "doorkey", "unlockpickup")
+PAPER_TIME = {"findobject": 701.70, "multiroom": 706.69, "lockedroom": 1606.5}  # Table 8 (seconds)
+LARGER = {  # env args for "larger rooms than synthesized on", by env id
+    "minigrid-findobject": {"size": 10},
+    "minigrid-crossing": {"size": 11},
+    "minigrid-lavacrossing": {"size": 11},
+    "minigrid-multiroom-open": {"max_room_size": 6},
+    "minigrid-multiroom": {"max_room_size": 6},
+    "minigrid-lockedroom": {"size": 25},
+    "minigrid-doorkey": {"size": 12},
+    "minigrid-unlockpickup": {"room_size": 8},
+}
+LARGER_SEEDS = 1000
+KEEP = ("task", "env", "status", "search_time_s", "wall_time_s", "candidates", "train_reward", "eval_seeds",
+        "eval_reward", "eval_std", "eval_raw_reward", "sketch_found", "mcts_iterations", "program", "seed")
+
+
+@dataclass
+class MiniGridBench:
+    trials: int
+    eval_seeds: int
+    budget: float | None
+    """Seconds per task; None keeps each task file's ``time_budget_s``."""
+    workers: int
+    out: Path
+    scratch_tasks: tuple[str, ...] = FIG20
+    curriculum: Path = CURRICULUM
+
+
+def _key(part: str, task: str, trial: int, s: MiniGridBench) -> str:
+    return f"{part}|{task}|trial={trial}|budget={s.budget}|eval={s.eval_seeds}"
+
+
+def _overrides(s: MiniGridBench) -> dict:
+    return {"eval_seeds": s.eval_seeds, "time_budget_s": s.budget}
+
+
+def _trial_dir(s: MiniGridBench, trial: int) -> Path:
+    return s.out / "minigrid" / f"trial{trial}"
+
+
+def _scratch(file: Path, s: MiniGridBench, trial: int) -> dict:
+    task = with_overrides(load_task(file), **_overrides(s))
+    domain = make(task.env, **task.env_args)
+    syn = driver.synthesize(task, domain, task.sketch, trial, workers=s.workers)
+    driver.write_outputs(syn, s.out / "minigrid" / "scratch", annotate=False)
+    return syn.record
+
+
+def bench_minigrid(s: MiniGridBench, log: Callable[[str], None] = print) -> dict:
+    """Run the missing parts, then write ``minigrid.json`` and ``minigrid.md``."""
+    s.out.mkdir(parents=True, exist_ok=True)
+    path = s.out / "minigrid.json"
+    data = _load(path, {"curriculum": {}, "scratch": {}, "larger": {}})
+    cur = load_curriculum(s.curriculum)
+    files = {load_task(f).name: f for f in cur.tasks}
+    for trial in range(s.trials):
+        if all(_key("curriculum", n, trial, s) in data["curriculum"] for n in files):
+            continue
+
+        def keep(result, trial=trial):
+            if result.record is not None:  # a skipped step keeps the record of the run that made it
+                data["curriculum"][_key("curriculum", result.task, trial, s)] = {k: result.record.get(k) for k in KEEP}
+                _save(data, path, s.workers)
+
+        log(f"curriculum trial {trial}")
+        run_curriculum(dataclasses.replace(cur, library=_trial_dir(s, trial) / "lib"), seed=trial,
+                       workers=s.workers, log=log, out_dir=_trial_dir(s, trial), overrides=_overrides(s),
+                       on_result=keep)
+    for name in s.scratch_tasks:
+        if name not in files:
+            continue
+        for trial in range(s.trials):
+            key = _key("scratch", name, trial, s)
+            if key not in data["scratch"]:
+                r = _isolated(_scratch, files[name], s, trial)
+                data["scratch"][key] = {k: r.get(k) for k in KEEP}
+                log(f"without curriculum {name} trial {trial}: {r['status']}, eval {r['eval_reward']:.3f} "
+                    f"in {r['search_time_s']:.1f} s")
+                _save(data, path, s.workers)
+    _larger(data, files, s, log)
+    _save(data, path, s.workers)
+    write_atomic(s.out / "minigrid.md", render(data, files, s))
+    return data
+
+
+def _larger(data: dict, files: dict, s: MiniGridBench, log) -> None:
+    for name, file in files.items():
+        env = load_task(file).env
+        if env not in LARGER:
+            continue
+        for trial in range(s.trials):
+            key = _key("curriculum", name, trial, s)
+            run = data["curriculum"].get(key)
+            if run is None or run["status"] != "solved" or key in data["larger"]:
+                continue
+            task = load_task(file)
+            domain = make(env, **{**task.env_args, **LARGER[env]})
+            program = parse(run["program"])
+            lib = _trial_dir(s, trial) / "lib"
+            if program.imports:
+                procs = load_library(lib, domain.signature).procedures
+                program = dataclasses.replace(program, imports=(), procedures=tuple(procs.values()))
+            n = min(LARGER_SEEDS, s.eval_seeds)
+            ev = evaluator(s.workers).evaluate(program, domain, range(n), Budget())
+            data["larger"][key] = {"task": name, "env_args": LARGER[env], "seeds": n, "reward": ev.mean_reward,
+                                   "raw_reward": ev.extras.get("raw_reward")}
+            log(f"larger rooms {name} {LARGER[env]} trial {trial}: {ev.mean_reward:.3f} over {n} seeds")
+
+
+# ----- tables ------------------------------------------------------------------------------
+
+
+def _runs(data: dict, part: str, name: str, s: MiniGridBench) -> list[dict]:
+    return [r for t in range(s.trials) if (r := data[part].get(_key(part, name, t, s))) is not None]
+
+
+def _stat(xs: list[float], digits: int = 3) -> str:
+    xs = [x for x in xs if x is not None]
+    if not xs:
+        return "-"
+    if len(xs) == 1:
+        return f"{xs[0]:.{digits}f}"
+    return f"{statistics.fmean(xs):.{digits}f} ({statistics.pstdev(xs):.{digits}f})"
+
+
+def _time(runs: list[dict]) -> str:
+    if not runs:
+        return "-"
+    solved = [r["search_time_s"] for r in runs if r["status"] == "solved"]
+    if not solved:
+        return f"unsolved ({max(r['search_time_s'] for r in runs):.1f} s)"
+    cell = _stat(solved, 1)
+    if len(solved) > 1:
+        cell += f"; median {statistics.median(solved):.1f}"
+    return cell + ("" if len(solved) == len(runs) else f"; {len(solved)}/{len(runs)} solved")
+
+
+def render(data: dict, files: dict, s: MiniGridBench) -> str:
+    budget = "each task file's time_budget_s" if s.budget is None else f"{s.budget:g} s per task"
+    lines = [
+        "# MiniGrid benchmark (pbrlang bench minigrid)",
+        "",
+        f"Machine: {data.get('machine', '?')}. Date: {data.get('date', '?')}. Trials: {s.trials} (run seeds "
+        f"0..{s.trials - 1}); evaluation over seeds 0..{s.eval_seeds - 1}; budget: {budget}.",
+        "Reward: success (1.0 on reaching the goal, as the paper counts), mean (std) over trials; raw: MiniGrid's "
+        "own time-discounted reward. Time: search seconds of the solved trials, mean (std) and median.",
+        "",
+        "## With curriculum (Fig. 21, Table 8)",
+        "",
+        "| task | reward | raw reward | time (s) | paper time (s) |",
+        "|---|---:|---:|---:|---:|",
+    ]
+    for name in files:
+        runs = _runs(data, "curriculum", name, s)
+        paper = f"{PAPER_TIME[name]:g}" if name in PAPER_TIME else "-"
+        lines.append(f"| {name} | {_stat([r['eval_reward'] for r in runs])} | "
+                     f"{_stat([r.get('eval_raw_reward') for r in runs])} | {_time(runs)} | {paper} |")
+    lines += ["", "## Without curriculum (full PBR, no library, same budget)", "",
+              "| task | reward | raw reward | time (s) |", "|---|---:|---:|---:|"]
+    for name in s.scratch_tasks:
+        runs = _runs(data, "scratch", name, s)
+        if runs:
+            lines.append(f"| {name} | {_stat([r['eval_reward'] for r in runs])} | "
+                         f"{_stat([r.get('eval_raw_reward') for r in runs])} | {_time(runs)} |")
+    lines += ["", "## Curriculum programs on larger rooms", "", "| task | env args | reward per trial |",
+              "|---|---|---|"]
+    for name in files:
+        vals = [v for t in range(s.trials) if (v := data["larger"].get(_key("curriculum", name, t, s)))]
+        if vals:
+            args = ", ".join(f"{k}={v}" for k, v in vals[0]["env_args"].items())
+            lines.append(f"| {name} | {args} | " + ", ".join(f"{v['reward']:.3f}" for v in vals)
+                         + f" ({vals[0]['seeds']} seeds) |")
+    lines += ["", "## Programs (trial 0, with curriculum)", ""]
+    for name in files:
+        run = data["curriculum"].get(_key("curriculum", name, 0, s))
+        if run is not None:
+            proc = f"; lifted to `{procedure_name(load_task(files[name]))}`" if run["status"] == "solved" else ""
+            lines += [f"### {name} ({run['status']}{proc})", "", "```pbr", run["program"].rstrip(), "```", ""]
+    return "\n".join(lines)

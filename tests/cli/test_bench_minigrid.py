@@ -1,0 +1,57 @@
+"""`pbrlang bench minigrid` on a two-step curriculum: tables written, resumable, larger rooms evaluated."""
+
+import json
+
+from tests.cli.test_cli import assert_clean_error, pbr
+
+FIND = """env = "minigrid-findobject"
+env_args = {size = 5}
+name = "find"
+actions = ["move", "turnRight"]
+predicates = ["frontIsClear", "rightIs(goal)"]
+sketch = "while (not rightIs(goal)) { ??C1 } ??C2"
+validation_seeds = 20
+time_budget_s = 30
+out_dir = "out"
+"""
+AGAIN = """env = "minigrid-findobject"
+env_args = {size = 5}
+name = "find-again"
+sketch = "??C"
+actions = ["move"]
+predicates = ["frontIsClear"]
+time_budget_s = 30
+out_dir = "out"
+"""
+
+
+def test_bench_minigrid_small_and_resumable(tmp_path):
+    (tmp_path / "a.toml").write_text(FIND)
+    (tmp_path / "b.toml").write_text(AGAIN)
+    (tmp_path / "cur.toml").write_text('curriculum = ["a.toml", "b.toml"]\nlibrary = "lib"\nverify_seeds = 20\n')
+    res = tmp_path / "res"
+    args = ("bench", "minigrid", "--curriculum", tmp_path / "cur.toml", "--tasks", "find-again", "--trials", "1",
+            "--eval-seeds", "20", "--workers", "1", "--out", res)
+    r = pbr(*args)
+    assert r.returncode == 0, r.stderr
+    data = json.loads((res / "minigrid.json").read_text())
+    cur = {v["task"]: v for v in data["curriculum"].values()}
+    assert cur["find"]["status"] == "solved" and cur["find-again"]["eval_reward"] == 1.0
+    assert cur["find-again"]["program"].startswith('import "find";')  # the second step calls the first
+    assert (res / "minigrid" / "trial0" / "lib" / "find.pbr").exists()
+    assert (res / "minigrid" / "trial0" / "find-again.pbr").exists()
+    scratch = list(data["scratch"].values())
+    assert [s["task"] for s in scratch] == ["find-again"] and scratch[0]["eval_reward"] < 1.0  # move alone fails
+    larger = {v["task"]: v for v in data["larger"].values()}
+    assert larger["find"]["env_args"] == {"size": 10} and 0.0 <= larger["find"]["reward"] <= 1.0
+    md = (res / "minigrid.md").read_text()
+    assert "## With curriculum" in md and "| find-again | 1.000 |" in md and "## Without curriculum" in md
+    again = pbr(*args)  # everything is there: nothing is redone
+    assert again.returncode == 0 and "curriculum trial 0" not in again.stderr
+    assert json.loads((res / "minigrid.json").read_text())["curriculum"] == data["curriculum"]
+
+
+def test_bench_minigrid_bad_arguments(tmp_path):
+    assert_clean_error(pbr("bench", "minigrid", "--tables", "1"), "--tables and --methods go with the karel suite")
+    assert_clean_error(pbr("bench", "minigrid", "--tasks", "nope"), "unknown task nope")
+    assert_clean_error(pbr("bench", "karel", "--curriculum", "x.toml"), "--curriculum goes with the minigrid")
