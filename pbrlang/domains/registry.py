@@ -56,6 +56,10 @@ for _id, _cls, _summary in (
     ("minigrid-multiroom", "MultiRoom", "MiniGrid MultiRoom: open the doors through 2 rooms to the goal"),
     ("minigrid-lockedroom", "LockedRoom", "MiniGrid LockedRoom: fetch the key, unlock the goal's room (19x19)"),
     ("minigrid-doorkey", "DoorKey", "MiniGrid DoorKey: key, locked door, goal (8x8)"),
+    ("minigrid-doorkey-key", "DoorKeyGetKey", "MiniGrid DoorKey until the key is picked up (curriculum step)"),
+    ("minigrid-doorkey-unlock", "DoorKeyUnlock", "MiniGrid DoorKey until the locked door is open (curriculum step)"),
+    ("minigrid-lockedroom-key", "LockedRoomGetKey", "MiniGrid LockedRoom until the key is picked up (curriculum step)"),
+    ("minigrid-lockedroom-unlock", "LockedRoomUnlock", "MiniGrid LockedRoom until the locked door is open (curriculum step)"),
     ("minigrid-unlockpickup", "UnlockPickup", "MiniGrid UnlockPickup: unlock the door, pick up the box"),
 ):
     register(_id, f"{_MG}:{_cls}", summary=_summary)

@@ -86,10 +86,22 @@ def _with_library(task: Task, lib: Path, domain) -> Task:
     task = with_overrides(task, library=str(lib.resolve()))
     driver.prepare(task, domain)
     procs = domain.library.procedures
-    extra = [f"{n}({', '.join(a)})" for n, a in domain.signature.ground_skills() if n in procs]
+    named = _objects_named(task)
+    extra = [f"{n}({', '.join(a)})" for n, a in domain.signature.ground_skills()
+             if n in procs and (named is None or set(a) <= named)]
     actions = list(task.actions) if task.actions is not None else [
         f"{n}({', '.join(a)})" if a else n for n, a in domain.signature.ground_skills() if n not in procs] + ["return"]
     return dataclasses.replace(task, actions=tuple(dict.fromkeys(actions + extra)))
+
+
+def _objects_named(task: Task) -> set[str] | None:
+    """The objects the task's own predicates and actions mention (``present(key)``
+    names ``key``), or None when they name none.  Library procedures are offered
+    on these objects only: each instance is one more action."""
+    specs = [*(task.predicates or ()), *(task.actions or ())]
+    named = {a.strip() for spec in specs for m in re.finditer(r"\(([^)]*)\)", spec)
+             for a in m.group(1).split(",") if a.strip()}
+    return named or None
 
 
 def procedure_name(task: Task) -> str:

@@ -10,7 +10,8 @@ from pbrlang.synth.rules import run_plain
 from tests.cli.test_cli import assert_clean_error, pbr
 
 IDS = ["minigrid-findobject", "minigrid-crossing", "minigrid-lavacrossing", "minigrid-multiroom-open",
-       "minigrid-multiroom", "minigrid-lockedroom", "minigrid-doorkey", "minigrid-unlockpickup"]
+       "minigrid-multiroom", "minigrid-lockedroom", "minigrid-doorkey", "minigrid-unlockpickup",
+       "minigrid-doorkey-key", "minigrid-doorkey-unlock", "minigrid-lockedroom-key", "minigrid-lockedroom-unlock"]
 
 
 def place(world, pos, direction):
@@ -212,3 +213,29 @@ def test_unlockpickup_is_minigrids_own_and_takes_a_room_size():
         assert d.horizon == ref.max_steps
     big = make("minigrid-unlockpickup", room_size=8)
     assert big.reset(0).env.width == 15 and big.horizon == 8 * 8**2
+
+
+def test_subgoal_tasks_end_on_picking_up_the_key_or_opening_the_locked_door():
+    key_task, unlock_task = make("minigrid-doorkey-key"), make("minigrid-doorkey-unlock")
+    w = key_task.reset(2)
+    assert w.snapshot() == make("minigrid-doorkey").reset(2).snapshot()  # the same worlds as DoorKey
+    kx, ky = find(w, "key")
+    dx, dy = find(w, "door")
+
+    def face_key(world):
+        env = world.env
+        for direction, (ax, ay) in enumerate([(kx - 1, ky), (kx, ky - 1), (kx + 1, ky), (kx, ky + 1)]):
+            if env.grid.get(ax, ay) is None and 0 < ax < env.width - 1 and 0 < ay < env.height - 1:
+                place(world, (ax, ay), direction)
+                return
+
+    face_key(w)
+    assert key_task.skill("turnLeft")(w) == 0.0 and not w.done
+    key_task.skill("turnRight")(w)
+    assert key_task.skill("pickUp")(w, "key") == 1.0 and w.done and w.success and 0 < w.raw_reward < 1
+    w = unlock_task.reset(2)
+    face_key(w)
+    assert unlock_task.skill("pickUp")(w, "key") == 0.0 and not w.done  # the key alone is not the subgoal
+    place(w, (dx - 1, dy), 0)
+    assert unlock_task.skill("toggle")(w) == 1.0 and w.done and w.success
+    assert w.copy().subgoal == "unlock"

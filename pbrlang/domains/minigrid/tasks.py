@@ -69,13 +69,16 @@ def _copy_object(obj, copies: dict):
 class MiniGridWorld:
     """One episode: MiniGrid's environment plus the episode's bookkeeping."""
 
-    __slots__ = ("env", "done", "success", "raw_reward")
+    __slots__ = ("env", "done", "success", "raw_reward", "subgoal")
 
-    def __init__(self, env):
+    def __init__(self, env, subgoal: str | None = None):
         self.env = env
         self.done = False
         self.success = False
         self.raw_reward = 0.0
+        self.subgoal = subgoal
+        """None: MiniGrid's own task; ``"key"``: done on picking up a key; ``"unlock"``:
+        done on opening a locked door (the curriculum's intermediate tasks)."""
 
     def copy(self) -> "MiniGridWorld":
         """An independent episode state.  Only what ``step`` can change is copied: the
@@ -95,12 +98,22 @@ class MiniGridWorld:
         for name, value in vars(env).items():  # the carried object, UnlockPickup's box, ...
             if getattr(value, "type", None) in _MUTABLE:
                 setattr(new_env, name, _copy_object(value, copies))
-        new = MiniGridWorld(new_env)
+        new = MiniGridWorld(new_env, self.subgoal)
         new.done, new.success, new.raw_reward = self.done, self.success, self.raw_reward
         return new
 
     def step(self, action: int) -> float:
-        _, reward, terminated, truncated, _ = self.env.step(action)
+        env = self.env
+        locked = None
+        if self.subgoal == "unlock" and action == TOGGLE:
+            front = self.cell("front")
+            locked = front if _is(front, "lockedDoor") else None
+        _, reward, terminated, truncated, _ = env.step(action)
+        if self.subgoal is not None and not terminated and (
+            (locked is not None and locked.is_open)
+            or (self.subgoal == "key" and action == PICKUP and _is(env.carrying, "key"))
+        ):
+            terminated, reward = True, env._reward()  # MiniGrid's own reward formula, as on reaching a goal
         self.raw_reward += float(reward)
         gained = 0.0
         if terminated and reward > 0 and not self.success:
@@ -206,6 +219,8 @@ class MiniGridTask(Domain):
     """Env args this task takes (besides ``max_steps``, MiniGrid's episode length)."""
     CACHE = 512
     """Initial states kept (seed -> state); a reset copies one."""
+    SUBGOAL: str | None = None
+    """An intermediate task's success event (see ``MiniGridWorld.subgoal``)."""
 
     def __init__(self, **env_args: Any):
         unknown = sorted(set(env_args) - set(self.ARGS) - {"max_steps"})
@@ -232,7 +247,7 @@ class MiniGridTask(Domain):
             env.gen_obs = _no_observation  # programs read the grid, not the agent's view
             if len(self._starts) >= self.CACHE:
                 self._starts.pop(next(iter(self._starts)))
-            start = self._starts[seed] = MiniGridWorld(env)
+            start = self._starts[seed] = MiniGridWorld(env, self.SUBGOAL)
         return start.copy()
 
     def predicate(self, name: str) -> Callable[..., bool]:
@@ -391,6 +406,30 @@ class DoorKey(MiniGridTask):
         from minigrid.envs.doorkey import DoorKeyEnv
 
         return DoorKeyEnv(size=size, max_steps=max_steps)
+
+
+class DoorKeyGetKey(DoorKey):
+    """DoorKey up to picking up the key: the curriculum's key-fetching step."""
+
+    SUBGOAL = "key"
+
+
+class DoorKeyUnlock(DoorKey):
+    """DoorKey up to opening the locked door: the curriculum's door-unlocking step."""
+
+    SUBGOAL = "unlock"
+
+
+class LockedRoomGetKey(LockedRoom):
+    """LockedRoom up to picking up the key (it lies in one of the unlocked rooms)."""
+
+    SUBGOAL = "key"
+
+
+class LockedRoomUnlock(LockedRoom):
+    """LockedRoom up to opening the locked room's door."""
+
+    SUBGOAL = "unlock"
 
 
 class UnlockPickup(MiniGridTask):
