@@ -53,6 +53,7 @@ for _id, _cls, _summary in (
     ("minigrid-crossing", "Crossing", "MiniGrid SimpleCrossing: reach the goal through a gap in a wall (9x9)"),
     ("minigrid-lavacrossing", "LavaCrossing", "MiniGrid LavaCrossing: reach the goal across a lava river (9x9)"),
     ("minigrid-multiroom-open", "OpenMultiRoom", "MiniGrid MultiRoom with open doors (curriculum step)"),
+    ("minigrid-multiroom-door", "MultiRoomOpenDoor", "MiniGrid MultiRoom until a closed door is opened (curriculum step)"),
     ("minigrid-multiroom", "MultiRoom", "MiniGrid MultiRoom: open the doors through 2 rooms to the goal"),
     ("minigrid-lockedroom", "LockedRoom", "MiniGrid LockedRoom: fetch the key, unlock the goal's room (19x19)"),
     ("minigrid-doorkey", "DoorKey", "MiniGrid DoorKey: key, locked door, goal (8x8)"),

@@ -19,6 +19,7 @@ curriculum resumes where it was.
 from __future__ import annotations
 
 import dataclasses
+import os
 import re
 import tomllib
 from dataclasses import dataclass
@@ -66,8 +67,10 @@ def load_curriculum(path: str | Path) -> Curriculum:
             raise PbrError(Diagnostic(f"{key!r} has the wrong type: {value!r}", str(path)))
     if not raw.get("curriculum") or not all(isinstance(t, str) for t in raw["curriculum"]):
         raise PbrError(Diagnostic("'curriculum' must be a non-empty list of task files", str(path)))
-    base = path.parent
-    return Curriculum(path, tuple(base / t for t in raw["curriculum"]), base / raw.get("library", "lib"),
+    def near(p: str) -> Path:  # relative to the curriculum file, without "a/../"
+        return Path(os.path.normpath(path.parent / p))
+
+    return Curriculum(path, tuple(near(t) for t in raw["curriculum"]), near(raw.get("library", "lib")),
                       raw.get("verify_seeds", 100))
 
 
@@ -165,8 +168,8 @@ def run_curriculum(
         finally:
             if live is not None:
                 live.stop()
-        prog_path, _ = driver.write_outputs(s, Path(out_dir) if out_dir is not None else task.output_dir(),
-                                            annotate=False)
+        prog_path, _ = driver.write_outputs(
+            s, Path(os.path.normpath(out_dir if out_dir is not None else task.output_dir())), annotate=False)
         r = s.record
         program = parse(s.program_text)
         pname = procedure_name(task)

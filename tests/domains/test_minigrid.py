@@ -239,3 +239,17 @@ def test_subgoal_tasks_end_on_picking_up_the_key_or_opening_the_locked_door():
     place(w, (dx - 1, dy), 0)
     assert unlock_task.skill("toggle")(w) == 1.0 and w.done and w.success
     assert w.copy().subgoal == "unlock"
+
+
+def test_the_open_subgoal_ends_on_opening_a_closed_door():
+    d = make("minigrid-multiroom-door")
+    w = d.reset(0)
+    x, y = find(w, "door")
+    env = w.env
+    for direction, (ax, ay) in enumerate([(x - 1, y), (x, y - 1), (x + 1, y), (x, y + 1)]):
+        if env.grid.get(ax, ay) is None and make("minigrid-multiroom").reset(0).env.grid.get(ax, ay) is None:
+            place(w, (ax, ay), direction)
+            if d.predicate("present")(w, "closedDoor"):
+                break
+    assert d.predicate("present")(w, "closedDoor")
+    assert d.skill("toggle")(w) == 1.0 and w.done and w.success

@@ -59,7 +59,7 @@ def test_shipped_minigrid_curriculum_loads():
     from pathlib import Path
 
     cur = load_curriculum(Path(__file__).parents[2] / "tasks" / "minigrid" / "curriculum.toml")
-    assert len(cur.tasks) == 12 and all(t.exists() for t in cur.tasks)
+    assert len(cur.tasks) == 13 and all(t.exists() for t in cur.tasks)
 
 
 def test_library_procedures_are_offered_on_the_objects_the_task_names(tmp_path):

@@ -52,6 +52,8 @@ _STEPS = ((1, 0), (0, 1), (-1, 0), (0, -1))  # MiniGrid's agent_dir 0..3 (east, 
 _TURN = {"front": 0, "right": 1, "left": 3}
 
 
+_DOOR_SUBGOALS = {"open": "closedDoor", "unlock": "lockedDoor"}
+"""Subgoals met by toggling such a door open."""
 _MUTABLE = frozenset({"door", "key", "ball", "box"})
 """Object types that ``step`` mutates (a door's state, a carried object's position)."""
 
@@ -77,8 +79,9 @@ class MiniGridWorld:
         self.success = False
         self.raw_reward = 0.0
         self.subgoal = subgoal
-        """None: MiniGrid's own task; ``"key"``: done on picking up a key; ``"unlock"``:
-        done on opening a locked door (the curriculum's intermediate tasks)."""
+        """None: MiniGrid's own task; ``"key"``: done on picking up a key; ``"open"``:
+        done on opening a closed door; ``"unlock"``: done on opening a locked door (the
+        curriculum's intermediate tasks)."""
 
     def copy(self) -> "MiniGridWorld":
         """An independent episode state.  Only what ``step`` can change is copied: the
@@ -104,13 +107,13 @@ class MiniGridWorld:
 
     def step(self, action: int) -> float:
         env = self.env
-        locked = None
-        if self.subgoal == "unlock" and action == TOGGLE:
+        shut = None  # the door a toggle may open, for the "open" / "unlock" subgoals
+        if action == TOGGLE and self.subgoal in _DOOR_SUBGOALS:
             front = self.cell("front")
-            locked = front if _is(front, "lockedDoor") else None
+            shut = front if _is(front, _DOOR_SUBGOALS[self.subgoal]) else None
         _, reward, terminated, truncated, _ = env.step(action)
         if self.subgoal is not None and not terminated and (
-            (locked is not None and locked.is_open)
+            (shut is not None and shut.is_open)
             or (self.subgoal == "key" and action == PICKUP and _is(env.carrying, "key"))
         ):
             terminated, reward = True, env._reward()  # MiniGrid's own reward formula, as on reaching a goal
@@ -378,6 +381,12 @@ class MultiRoom(MiniGridTask):
 
         kwargs = {} if max_steps is None else {"max_steps": max_steps}
         return Env(minNumRooms=num_rooms, maxNumRooms=num_rooms, maxRoomSize=max_room_size, **kwargs)
+
+
+class MultiRoomOpenDoor(MultiRoom):
+    """MultiRoom up to opening a closed door: the curriculum's door-opening step."""
+
+    SUBGOAL = "open"
 
 
 class OpenMultiRoom(MultiRoom):
