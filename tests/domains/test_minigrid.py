@@ -232,12 +232,16 @@ def test_subgoal_tasks_end_on_picking_up_the_key_or_opening_the_locked_door():
     face_key(w)
     assert key_task.skill("turnLeft")(w) == 0.0 and not w.done
     key_task.skill("turnRight")(w)
-    assert key_task.skill("pickUp")(w, "key") == 1.0 and w.done and w.success and 0 < w.raw_reward < 1
+    # rewarded like a goal, but the episode goes on: the program has to end by itself
+    assert key_task.skill("pickUp")(w, "key") == 1.0 and w.success and not w.done and 0 < w.raw_reward < 1
+    raw = w.raw_reward
+    assert key_task.skill("put")(w, "key") == 0.0 and key_task.skill("pickUp")(w, "key") == 0.0
+    assert w.raw_reward == raw  # the event counts once
     w = unlock_task.reset(2)
     face_key(w)
     assert unlock_task.skill("pickUp")(w, "key") == 0.0 and not w.done  # the key alone is not the subgoal
     place(w, (dx - 1, dy), 0)
-    assert unlock_task.skill("toggle")(w) == 1.0 and w.done and w.success
+    assert unlock_task.skill("toggle")(w) == 1.0 and w.success and not w.done
     assert w.copy().subgoal == "unlock"
 
 
@@ -252,4 +256,4 @@ def test_the_open_subgoal_ends_on_opening_a_closed_door():
             if d.predicate("present")(w, "closedDoor"):
                 break
     assert d.predicate("present")(w, "closedDoor")
-    assert d.skill("toggle")(w) == 1.0 and w.done and w.success
+    assert d.skill("toggle")(w) == 1.0 and w.success

@@ -112,14 +112,18 @@ class MiniGridWorld:
             front = self.cell("front")
             shut = front if _is(front, _DOOR_SUBGOALS[self.subgoal]) else None
         _, reward, terminated, truncated, _ = env.step(action)
-        if self.subgoal is not None and not terminated and (
-            (shut is not None and shut.is_open)
-            or (self.subgoal == "key" and action == PICKUP and _is(env.carrying, "key"))
-        ):
-            terminated, reward = True, env._reward()  # MiniGrid's own reward formula, as on reaching a goal
+        if self.subgoal is None:
+            event = terminated and reward > 0  # MiniGrid's own success
+        else:
+            # An intermediate task's event is rewarded as MiniGrid rewards a goal, but the
+            # episode goes on: the program must end by itself (the non-termination penalty
+            # sees to it), as a procedure that a later task calls must return.
+            event = (shut is not None and shut.is_open) or (
+                self.subgoal == "key" and action == PICKUP and _is(env.carrying, "key"))
+            reward = env._reward() if event and not self.success else 0.0
         self.raw_reward += float(reward)
         gained = 0.0
-        if terminated and reward > 0 and not self.success:
+        if event and not self.success:
             self.success, gained = True, 1.0
         # MiniGrid's truncation at max_steps is the domain's horizon: the interpreter
         # ends the run there as a budget stop, so only termination sets done.
