@@ -34,7 +34,7 @@ def test_registered_with_one_signature():
 
 
 def test_predicates_read_the_cells_around_the_agent():
-    d = make("minigrid-crossing")
+    d = make("minigrid-findobject", size=5)
     w = d.reset(0)
     env = w.env
     gx, gy = find(w, "goal")
@@ -48,18 +48,6 @@ def test_predicates_read_the_cells_around_the_agent():
     assert p["rightIsClear"](w) and not p["rightIs"](w, "goal")
     r = d.skill("move")(w)
     assert r == 1.0 and w.done and w.success and 0 < w.raw_reward < 1  # MiniGrid's discounted reward
-
-
-def test_findobject_is_done_on_facing_the_ball_and_goes_on():
-    d = make("minigrid-findobject")
-    for seed in range(20):
-        w = d.reset(seed)
-        assert not d.predicate("present")(w, "ball")  # never solved before a step
-    w = d.reset(0)
-    bx, by = find(w, "ball")
-    place(w, (bx - 1, by), 1)  # west of the ball, facing south
-    assert d.skill("turnLeft")(w) == 1.0 and w.success and not w.done
-    assert d.skill("move")(w) == 0.0 and not w.done and d.predicate("present")(w, "ball")  # it blocks the way
 
 
 def test_lava_is_never_clear_and_ends_the_episode():

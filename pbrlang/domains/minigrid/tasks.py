@@ -79,8 +79,7 @@ class MiniGridWorld:
         self.success = False
         self.raw_reward = 0.0
         self.subgoal = subgoal
-        """None: MiniGrid's own task; ``"face"``: done on facing a ball; ``"key"``:
-        done on picking up a key; ``"open"``:
+        """None: MiniGrid's own task; ``"key"``: done on picking up a key; ``"open"``:
         done on opening a closed door; ``"unlock"``: done on opening a locked door (the
         curriculum's intermediate tasks)."""
 
@@ -120,8 +119,7 @@ class MiniGridWorld:
             # episode goes on: the program must end by itself (the non-termination penalty
             # sees to it), as a procedure that a later task calls must return.
             event = (shut is not None and shut.is_open) or (
-                self.subgoal == "key" and action == PICKUP and _is(env.carrying, "key")) or (
-                self.subgoal == "face" and _is(self.cell("front"), "ball"))
+                self.subgoal == "key" and action == PICKUP and _is(env.carrying, "key"))
             reward = env._reward() if event and not self.success else 0.0
         self.raw_reward += float(reward)
         gained = 0.0
@@ -469,34 +467,26 @@ class UnlockPickup(MiniGridTask):
 
 
 class FindObject(MiniGridTask):
-    """FindObject: one walled room, agent and a ball at random cells; done when the agent
-    faces the ball (the paper's first curriculum task; its program, Fig. 31, ends with
-    ``while (not present(goal)) move()``).  The ball cannot be walked onto, so the
-    program has to stop in front of it by itself: lifted, it is the ``get(o)`` of
-    Fig. 33, go to an object and face it, which picking up a key or opening a door
-    needs."""
+    """FindObject: one walled room, agent and goal at random cells (the paper's first curriculum task)."""
 
     ARGS = ("size",)
-    SUBGOAL = "face"
 
     def make_env(self, size=8, max_steps=None):
         from minigrid.core.grid import Grid
         from minigrid.core.mission import MissionSpace
-        from minigrid.core.world_object import Ball
+        from minigrid.core.world_object import Goal
         from minigrid.minigrid_env import MiniGridEnv
 
         class Env(MiniGridEnv):
             def __init__(self):
-                super().__init__(mission_space=MissionSpace(mission_func=lambda: "go to the ball"),
+                super().__init__(mission_space=MissionSpace(mission_func=lambda: "get to the green goal square"),
                                  grid_size=size, max_steps=max_steps or 4 * size * size)
 
             def _gen_grid(self, width, height):
                 self.grid = Grid(width, height)
                 self.grid.wall_rect(0, 0, width, height)
-                self.place_obj(Ball("blue"))
+                self.place_obj(Goal())
                 self.place_agent()
-                while isinstance(self.grid.get(*self.front_pos), Ball):  # not solved before a step
-                    self.place_agent()
-                self.mission = "go to the ball"
+                self.mission = "get to the green goal square"
 
         return Env()
