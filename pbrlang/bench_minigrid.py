@@ -101,7 +101,8 @@ def bench_minigrid(s: MiniGridBench, log: Callable[[str], None] = print) -> dict
         log(f"curriculum trial {trial}")
         run_curriculum(dataclasses.replace(cur, library=_trial_dir(s, trial) / "lib"), seed=trial,
                        workers=s.workers, log=log, out_dir=_trial_dir(s, trial), overrides=_overrides(s),
-                       on_result=keep)
+                       on_result=keep, skip=lambda task, trial=trial: _key("curriculum", task.name, trial, s)
+                       in data["curriculum"])
     for name in s.scratch_tasks:
         if name not in files:
             continue

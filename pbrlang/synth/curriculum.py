@@ -140,17 +140,22 @@ def run_curriculum(
     display: Callable | None = None,
     overrides: dict | None = None,
     on_result: Callable[[StepResult], None] | None = None,
+    skip: Callable[[Task], bool] | None = None,
 ) -> list[StepResult]:
     """Synthesize the tasks in order.  Each task's program and record go to ``out_dir``
     (default: the task's own ``out_dir``) as ``pbrlang synth`` writes them;
     ``display(task)`` may return ``(live, progress)`` for a live view of each search;
     ``overrides`` are task settings applied to every task (e.g. ``time_budget_s``);
-    ``on_result`` is told each task's result as soon as it is known."""
+    ``on_result`` is told each task's result as soon as it is known; a task for
+    which ``skip(task)`` holds is passed over (a bench that already has its result)."""
     cur.library.mkdir(parents=True, exist_ok=True)
     results = []
     for i, file in enumerate(cur.tasks, 1):
         task = with_overrides(load_task(file), **(overrides or {}))
         head = f"[{i}/{len(cur.tasks)}] {task.name}"
+        if skip is not None and skip(task):
+            log(f"{head}: already done")
+            continue
         done = verify(cur.library, task, cur.verify_seeds)
         if done is not None:
             log(f"{head}: skipped, {done[0]} still solves it ({done[1]:.3f} over {cur.verify_seeds} seeds)")
@@ -171,16 +176,17 @@ def run_curriculum(
         prog_path, _ = driver.write_outputs(
             s, Path(os.path.normpath(out_dir if out_dir is not None else task.output_dir())), annotate=False)
         r = s.record
-        program = parse(s.program_text)
-        pname = procedure_name(task)
-        lifted = lift(dataclasses.replace(program, imports=()), pname, domain.signature)
-        call = f"{pname}({', '.join(lifted.objects)})"
-        if r["status"] == "solved":
+        pname, call, imports = procedure_name(task), "", ()
+        if r["status"] == "solved":  # (an unsolved search may have no program at all)
+            program = parse(s.program_text)
+            imports = program.imports
+            lifted = lift(dataclasses.replace(program, imports=()), pname, domain.signature)
+            call = f"{pname}({', '.join(lifted.objects)})"
             write_procedure(lifted, cur.library, header=f"{task.name}: lifted from the program PBR synthesized "
-                            f"(eval reward {r['eval_reward']:.4f})\ncall: {call}", imports=program.imports)
+                            f"(eval reward {r['eval_reward']:.4f})\ncall: {call}", imports=imports)
         log(f"{head}: {r['status']}, eval reward {r['eval_reward']:.4f} in {r['search_time_s']:.1f} s"
-            + (f"; library gets {call}" if r["status"] == "solved" else "; not added to the library")
-            + f"; wrote {prog_path}" + (f" (run it with --lib {cur.library})" if program.imports else ""))
+            + (f"; library gets {call}" if call else "; not added to the library")
+            + f"; wrote {prog_path}" + (f" (run it with --lib {cur.library})" if imports else ""))
         results.append(StepResult(task.name, r["status"], call, r["eval_reward"], r))
         if on_result is not None:
             on_result(results[-1])

@@ -76,3 +76,17 @@ def test_library_procedures_are_offered_on_the_objects_the_task_names(tmp_path):
     task = _with_library(load_task(Path(__file__).parents[2] / "tasks" / "minigrid" / "doorkey-key.toml"), tmp_path,
                          domain)
     assert [a for a in task.actions if a.startswith("seek(")] == ["seek(key)"]  # the task names only the key
+
+
+def test_an_unsolved_step_is_reported_and_not_lifted(tmp_path):
+    (tmp_path / "a.toml").write_text(STEP1.replace('actions = ["move", "turnLeft", "put(marker)"]',
+                                                   'actions = ["turnLeft"]\nmax_candidates = 50'))
+    (tmp_path / "b.toml").write_text(STEP1.replace('name = "corners"', 'name = "corners2"'))
+    cur = tmp_path / "cur.toml"
+    cur.write_text('curriculum = ["a.toml", "b.toml"]\nlibrary = "lib"\nverify_seeds = 20\n')
+    r = pbr("synth", cur, "--json", "--workers", "1")
+    assert r.returncode == 0, r.stderr
+    steps = json.loads(r.stdout)
+    assert steps[0]["status"] != "solved" and steps[0]["call"] == "" and steps[1]["status"] == "solved"
+    assert sorted(p.name for p in (tmp_path / "lib").iterdir()) == ["corners2.pbr"]
+    assert "not added to the library" in r.stderr
