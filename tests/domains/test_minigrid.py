@@ -259,13 +259,16 @@ def test_the_open_subgoal_ends_on_opening_a_closed_door():
     assert d.skill("toggle")(w) == 1.0 and w.success
 
 
-def test_the_hand_written_multiroom_programs_in_the_docs_still_solve_it():
-    """docs/benchmarks/minigrid.md cites them: a short DSL program that PBR did not find."""
+def test_the_multiroom_programs_in_the_docs_still_solve_it():
+    """docs/benchmarks/minigrid.md cites them: hand-written ones, and the synthesized ones
+    with 15 training seeds (each directory is its own library)."""
     import json
     from pathlib import Path
 
-    docs = Path(__file__).parents[2] / "docs" / "benchmarks" / "minigrid-hand"
-    for prog, env in (("multiroom_door.pbr", "minigrid-multiroom-door"), ("multiroom.pbr", "minigrid-multiroom")):
+    docs = Path(__file__).parents[2] / "docs" / "benchmarks"
+    for prog, env in (("minigrid-hand/multiroom_door.pbr", "minigrid-multiroom-door"),
+                      ("minigrid-hand/multiroom.pbr", "minigrid-multiroom"),
+                      ("minigrid-seeds15/multiroom.pbr", "minigrid-multiroom")):
         r = pbr("run", docs / prog, "--env", env, "--seeds", "100", "--json", "--no-episodes")
         assert r.returncode == 0, r.stderr
         assert json.loads(r.stdout)["mean_reward"] == 1.0
