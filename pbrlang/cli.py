@@ -442,7 +442,7 @@ def _synth_curriculum(a: argparse.Namespace, C) -> int:
                           for r in results]))
     else:
         for r in results:
-            out.print(f"{r.task}: {r.status}, {r.call}, eval reward {r.eval_reward:.4f}", markup=False)
+            out.print(f"{r.task}: {r.status}, {r.call or 'not lifted'}, eval reward {r.eval_reward:.4f}", markup=False)
         out.print(f"library: {cur.library}", markup=False)
     if stop["signal"] is not None:
         return 128 + int(stop["signal"])
