@@ -122,7 +122,8 @@ def bench_minigrid(s: MiniGridBench, log: Callable[[str], None] = print) -> dict
 
 def _larger(data: dict, files: dict, s: MiniGridBench, log) -> None:
     for name, file in files.items():
-        env = load_task(file).env
+        task = load_task(file)
+        env = task.env
         if env not in LARGER:
             continue
         for trial in range(s.trials):
@@ -130,13 +131,10 @@ def _larger(data: dict, files: dict, s: MiniGridBench, log) -> None:
             run = data["curriculum"].get(key)
             if run is None or run["status"] != "solved" or key in data["larger"]:
                 continue
-            task = load_task(file)
             domain = make(env, **{**task.env_args, **LARGER[env]})
             program = parse(run["program"])
-            lib = _trial_dir(s, trial) / "lib"
             if program.imports:
-                procs = load_library(lib, domain.signature).procedures
-                program = dataclasses.replace(program, imports=(), procedures=tuple(procs.values()))
+                program = load_library(_trial_dir(s, trial) / "lib", domain.signature).link(program)
             n = min(LARGER_SEEDS, s.eval_seeds)
             ev = evaluator(s.workers).evaluate(program, domain, range(n), Budget())
             data["larger"][key] = {"task": name, "env_args": LARGER[env], "seeds": n, "reward": ev.mean_reward,

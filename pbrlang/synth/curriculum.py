@@ -124,7 +124,7 @@ def verify(lib: Path, task: Task, seeds: int) -> tuple[str, float] | None:
     name, args = m.group(1), tuple(a.strip() for a in m.group(2).split(",") if a.strip())
     domain = make(task.env, **task.env_args)
     library = load_library(lib, domain.signature)
-    program = A.Program(body=(A.Call(name, args),), procedures=tuple(library.procedures.values()))
+    program = library.link(A.Program(body=(A.Call(name, args),)))
     ev = SerialEvaluator().evaluate(program, domain, range(seeds), Budget(horizon=task.horizon))
     call = f"{name}({', '.join(args)})"
     return (call, ev.mean_reward) if ev.mean_reward >= task.threshold - 1e-9 else None

@@ -216,7 +216,7 @@ def synthesize(
     if lib is not None:  # the program imports the library procedures it calls
         used = {s.name for s in A.walk(plain_ast.body) if isinstance(s, A.Call)}
         plain_ast = dataclasses.replace(plain_ast, imports=lib.imports_for(used))
-        runnable = dataclasses.replace(plain_ast, imports=(), procedures=tuple(lib.procedures.values()))
+        runnable = lib.link(plain_ast)
     ev = evaluator(workers).evaluate(
         runnable, domain, range(task.eval_seeds), Budget(horizon=task.horizon), progress=eval_progress
     )

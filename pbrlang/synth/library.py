@@ -8,6 +8,7 @@ runs such an action as the procedure body (:class:`~pbrlang.synth.rules.Procedur
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -40,6 +41,10 @@ class Library:
                       for n, args in sig.ground_skills() if n == name}
             out[name] = ProcedureSkill(name, bodies)
         return out
+
+    def link(self, program: A.Program) -> A.Program:
+        """``program`` made runnable on its own: its imports replaced by every library procedure."""
+        return dataclasses.replace(program, imports=(), procedures=tuple(self.procedures.values()))
 
     def imports_for(self, names) -> tuple[A.Import, ...]:
         return tuple(A.Import(stem) for stem in sorted({self.files[n] for n in names if n in self.files}))
