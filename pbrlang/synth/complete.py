@@ -60,6 +60,20 @@ class SearchConfig:
     resume_eval: bool = True
     """EVAL a child from where its parent's run on each seed stopped, when only the
     expanded hole differs (exact: see :class:`ParentRuns`); off re-runs every seed."""
+    monotone: bool = True
+    """Line 16 moves on to seed i + 1 only with a program whose EVAL is at least that of
+    the program the search last moved on with (an extension: the paper moves on with any
+    program that solves seed i, so a stale queue entry that solves an old seed can throw
+    away the progress made since; see docs/synthesis.md)."""
+    close_solved: bool = True
+    """A hole that execution reaches once its seed's reward already meets xi is closed
+    with ``skip`` (nothing else there can be justified by this seed; later seeds widen the
+    program where they need to).  Off, the search also enqueues every action sequence
+    after the solved point, which all EVAL the same and flood the queue."""
+    prune_noops: bool = True
+    """ACTION-NOOP (an extension): prune a candidate whose newly enumerated action leaves
+    the world and the reward as they were, e.g. ``pickUp(key)`` facing no key or ``move()``
+    into a wall (needs the domain's exact state key, :meth:`Domain.cycle_keys`)."""
     skip_cycles: bool = True
     """Skip the rounds of a loop that has come back to an earlier state (exact: see
     :class:`~pbrlang.synth.rules.CycleWatch`); off runs every iteration."""
@@ -172,6 +186,8 @@ class PBRProg:
         self.skills = skill_table(domain, config)
         self.alpha = domain.abstraction()
         self.cycles = domain.cycle_keys() if config.skip_cycles else None
+        keys = domain.cycle_keys() if config.prune_noops else None
+        self.noop_state = keys[1] if keys is not None else None
         self.mask = config.predicate_mask
         self.seeds: list[int] = list(config.train_seeds)
         self.seed_domains: list[tuple[Domain, Budget]] = [(domain, self.budget)] * len(self.seeds)
@@ -184,6 +200,8 @@ class PBRProg:
         self._tiebreak = itertools.count()
         self.best = sketch
         self.best_reward = float("-inf")
+        self.moved_on_reward = float("-inf")
+        """EVAL of the program line 17 last moved on with (see ``monotone``)."""
         self.i = 0
         self.started = False
         self.solved = False
@@ -208,8 +226,13 @@ class PBRProg:
 
     def reduce(self, program: Program, seed_index: int) -> Reduced:
         world, b = self._start(seed_index)
-        red = reduce(program, world, self.skills, self.alpha, self.mask, b.horizon, b.fuel, self.cycles)
+        red = reduce(program, world, self.skills, self.alpha, self.mask, b.horizon, b.fuel, self.cycles,
+                     self.noop_state)
         self.stats.steps += red.steps
+        if (self.config.close_solved and red.partial and red.reward >= self.config.threshold - 1e-9
+                and not self._fresh(red.program, red.hole)):
+            closed = Program(replace_hole(red.program.body, red.hole, (Skip(),)), red.program.next_hole)
+            return self.reduce(closed, seed_index)
         return red
 
     def plain(self, program: Program, seed_index: int, transparent: bool = False) -> Reduced:
@@ -347,6 +370,16 @@ class PBRProg:
         self.stats.steps += red.steps
         return red
 
+    def _moves_on(self, reward: float, seed_index: int) -> bool:
+        """Whether line 17 may move on with a program of EVAL ``reward`` that solves seed
+        ``seed_index``: always, unless ``monotone``; then only if it does not lower the
+        EVAL, and raises it when it solves a seed behind the search's current one."""
+        if not self.config.monotone:
+            return True
+        if seed_index >= self.i:
+            return reward >= self.moved_on_reward - 1e-9
+        return reward > self.moved_on_reward + 1e-9
+
     def _counterexample(self) -> int | None:
         """The first validation seed the best program does not solve (removed from the pool)."""
         while self.validation:
@@ -401,10 +434,12 @@ class PBRProg:
                     continue
                 r = self._reward(red)
                 if not red.partial and r >= self.config.threshold - 1e-9:  # line 16
-                    self.best, self.i = red.program, entry.seed_index + 1  # line 17
-                    self.best_reward = self.evaluate(red.program)  # over all N seeds, as line 22
-                    self._advance()  # line 18, then lines 4-7 on the next seed
-                    break
+                    reward = self.evaluate(red.program)  # over all N seeds, as line 22
+                    if self._moves_on(reward, entry.seed_index):
+                        self.best, self.i = red.program, entry.seed_index + 1  # line 17
+                        self.best_reward = self.moved_on_reward = reward
+                        self._advance()  # line 18, then lines 4-7 on the next seed
+                        break
                 if not red.partial:
                     # Complete but short of xi on its seed: line 11 would never expand it, so
                     # it is not queued (or EVALed); only "best so far" could have used it.

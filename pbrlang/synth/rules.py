@@ -235,9 +235,11 @@ class Reducer:
         fuel: int,
         next_hole: int = 0,
         cycles=None,
+        noop_state: Callable | None = None,
     ):
         self.world = world
         self.cycles = cycles
+        self.noop_state = noop_state
         self.skills = skills
         self.alpha = alpha
         self.mask = mask
@@ -259,7 +261,10 @@ class Reducer:
         return bool(self.bits >> lit[0] & 1) == lit[1]
 
     # -- actions ----------------------------------------------------------------------
-    def action(self, c: Act) -> tuple[object, int]:
+    def action(self, c: Act, enumerated: bool = True) -> tuple[object, int]:
+        """Run action ``c`` by the rules of Fig. 9.  With ``noop_state``, an action run for
+        the first time (``enumerated``: fresh from EXPAND) that changes neither the world
+        nor the reward is pruned (ACTION-NOOP, an extension): no seed justifies it there."""
         bits = self.bits
         pre = c.pre
         if pre is not None and (bits ^ pre.value) & pre.care:  # phi(sigma) fails: ACTION-LAZYBRANCH
@@ -277,6 +282,9 @@ class Reducer:
             return c, END
         world = self.world
         f = self.skills[c.name]
+        noop = self.noop_state if enumerated and pre is None else None
+        if noop is not None:
+            key, reward = noop(world), self.reward
         if type(f) is ProcedureSkill:
             inner = _Plain(world, self.skills, self.alpha, self.horizon, self.fuel, False, self.cycles)
             inner.steps, inner.iterations, inner.reward = self.steps, self.iterations, self.reward
@@ -289,6 +297,8 @@ class Reducer:
         else:
             self.reward += f(world, *c.args)
             self.steps += 1
+        if noop is not None and self.reward == reward and not world.done and noop(world) == key:
+            return c, PRUNE
         after_bits = self.alpha(world)
         self.bits = after_bits
         if pre is None:
@@ -374,7 +384,7 @@ class Reducer:
         if if_erase_applies(s, rest):
             c2 = rest[0]
             before = self.state()
-            _, sig = self.action(Act(c2.name, c2.args))
+            _, sig = self.action(Act(c2.name, c2.args), enumerated=False)
             out[i : i + 2] = [if_erase(s.then[0], c2, before, self.state())]
             if sig != OK:
                 return sig, i
@@ -431,13 +441,15 @@ class Reduced:
         return self.hole is not None
 
 
-def reduce(program: Program, world, skills, alpha, mask, horizon, fuel, cycles=None) -> Reduced:
+def reduce(program: Program, world, skills, alpha, mask, horizon, fuel, cycles=None, noop_state=None) -> Reduced:
     """REDUCE(sigma, epsilon): execute ``program`` from ``world``, applying the rules.
 
     ``cycles`` is the domain's :meth:`~pbrlang.domains.base.Domain.cycle_keys`: with
     them, a loop that returns to an earlier state skips ahead (:class:`CycleWatch`).
+    ``noop_state`` (an exact state key, e.g. ``cycles[1]``) prunes enumerated actions
+    that do nothing (see :meth:`Reducer.action`).
     """
-    r = Reducer(world, skills, alpha, mask, horizon, fuel, program.next_hole, cycles)
+    r = Reducer(world, skills, alpha, mask, horizon, fuel, program.next_hole, cycles, noop_state)
     body, sig = r.seq(program.body)
     if sig == PRUNE:
         return Reduced(None, None, None, r.reward, r.steps, world)

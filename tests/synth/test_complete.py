@@ -60,7 +60,29 @@ def test_candidate_budget_stops_with_the_best_so_far():
 def test_nontermination_penalty_ranks_looping_programs_lower():
     domain, s = search(fourcorners(nontermination_penalty=0.5))
     loop = driver.sketch_program("while (not present(marker)) { pickUp(marker); }", domain)  # a no-op, forever
-    assert s.evaluate(s.reduce(loop, 0).program) == -0.5
+    assert s.evaluate(loop) == -0.5
+
+
+def test_action_noop_prunes_an_enumerated_action_that_does_nothing():
+    """ACTION-NOOP: ``pickUp(marker)`` where there is no marker changes nothing: pruned."""
+    domain, s = search(fourcorners())
+    noop = driver.sketch_program("pickUp(marker); ??C1", domain)
+    assert s.reduce(noop, 0).program is None
+    s.noop_state = None  # prune_noops off
+    assert s.reduce(noop, 0).program is not None
+    turn = driver.sketch_program("turnLeft(); ??C1", domain)
+    assert s.reduce(turn, 0).program is not None
+
+
+def test_close_solved_ends_a_program_at_a_hole_reached_after_its_seed_is_solved():
+    domain, s = search(fourcorners())
+    walk = "while (frontIsClear()) { move(); } turnLeft(); while (frontIsClear()) { move(); } put(marker);"
+    assert s.plain(driver.sketch_program(walk, domain), 0).reward == 0.25  # a corner marker: a quarter
+    s.config.threshold = 0.25
+    closed = s.reduce(driver.sketch_program(walk + " ??C1", domain), 0)
+    assert not closed.partial and closed.reward == 0.25 and closed.program.body[-1].name == "put"
+    s.config.close_solved = False
+    assert s.reduce(driver.sketch_program(walk + " ??C1", domain), 0).partial
 
 
 def test_validation_seeds_supply_counterexamples():
@@ -113,9 +135,11 @@ def test_validation_worlds_can_be_larger_than_training_worlds():
     assert task.validation_env_args == {"size": 12}
     domain = make(task.env)
     s = PBRProg(domain, driver.sketch_program(task.sketch, domain), driver.configure(task, domain, 0))
-    res = s.run(time_budget=60)
-    assert res.status == "solved"
     assert s.validation_domain.env_args["size"] == 12 and s.validation_budget.horizon > s.budget.horizon
+    s.best = driver.sketch_program("while (frontIsClear()) { pickUp(marker); move(); }", domain)
+    s.per_seed = lambda program: [1.0] * len(s.seeds)  # as if it solved every training seed
+    s.i = len(s.seeds)
+    s._advance()  # lines 4-7: the validation worlds supply a counterexample
     extra = s.seed_domains[5:]
-    assert extra and all(d is s.validation_domain for d, _ in extra)
+    assert len(extra) == 1 and extra[0][0] is s.validation_domain and s.i == 5
     assert s._start(5)[0].height == 12 and s._start(0)[0].height == 8

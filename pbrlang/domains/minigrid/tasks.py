@@ -218,6 +218,20 @@ def _probe(world: MiniGridWorld) -> tuple:
     return (tuple(env.agent_pos), env.agent_dir)
 
 
+def _state(world: MiniGridWorld) -> tuple:
+    """The snapshot without MiniGrid's step counter.  The counter only discounts the raw
+    reward of a later success, and a loop that comes back to a state with no reward in
+    between repeats to the horizon without one: so cycle detection may ignore it (with
+    it, no MiniGrid loop would ever be seen to cycle)."""
+    env = world.env
+    carrying = env.carrying
+    return (
+        tuple(env.agent_pos), env.agent_dir,
+        None if carrying is None else (carrying.type, carrying.color),
+        env.grid.encode().tobytes(), world.done, world.success,
+    )
+
+
 class MiniGridTask(Domain):
     """A MiniGrid task: an environment class and its settings."""
 
@@ -322,7 +336,7 @@ class MiniGridTask(Domain):
         raise KeyError(name)
 
     def cycle_keys(self):
-        return _probe, MiniGridWorld.snapshot
+        return _probe, _state
 
     def episode_extras(self, world: MiniGridWorld) -> dict[str, float]:
         return {"raw_reward": world.raw_reward}
