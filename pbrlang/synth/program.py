@@ -155,7 +155,9 @@ def find_pending_options(stmts: tuple, hole_id: int) -> tuple[Lit, ...]:
 
 
 def finalize(stmts: tuple) -> tuple:
-    """The program as output: unreached holes and completion markers removed."""
+    """The program as output: unreached holes and completion markers removed, and an
+    ``if (b) {} else {S}`` (IF-MERGE leaves one when S1 was only the merge action)
+    written ``if (not b) {S}``."""
     out = []
     for s in stmts:
         t = type(s)
@@ -164,9 +166,11 @@ def finalize(stmts: tuple) -> tuple:
         if t is While:
             out.append(While(s.cond, finalize(s.body), s.pre, s.post))
         elif t is If:
-            then = finalize(s.then)
-            if then or s.orelse:
-                out.append(If(s.cond, then, finalize(s.orelse), False, (), s.pre, s.post))
+            then, orelse = finalize(s.then), finalize(s.orelse)
+            if not then and orelse:
+                out.append(If((s.cond[0], not s.cond[1]), orelse, (), False, (), s.pre, s.post))
+            elif then or orelse:
+                out.append(If(s.cond, then, orelse, False, (), s.pre, s.post))
         else:
             out.append(s)
     return tuple(out)

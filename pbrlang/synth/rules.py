@@ -240,6 +240,8 @@ class Reducer:
         self.world = world
         self.cycles = cycles
         self.noop_state = noop_state
+        self.undo = None
+        """(state key, reward) before the action just run, when the next one is fresh."""
         self.skills = skills
         self.alpha = alpha
         self.mask = mask
@@ -264,7 +266,9 @@ class Reducer:
     def action(self, c: Act, enumerated: bool = True) -> tuple[object, int]:
         """Run action ``c`` by the rules of Fig. 9.  With ``noop_state``, an action run for
         the first time (``enumerated``: fresh from EXPAND) that changes neither the world
-        nor the reward is pruned (ACTION-NOOP, an extension): no seed justifies it there."""
+        nor the reward, or that undoes the action just before it (``turnLeft(); turnRight()``),
+        is pruned (ACTION-NOOP, an extension): no seed justifies it there."""
+        undo, self.undo = self.undo, None
         bits = self.bits
         pre = c.pre
         if pre is not None and (bits ^ pre.value) & pre.care:  # phi(sigma) fails: ACTION-LAZYBRANCH
@@ -297,8 +301,10 @@ class Reducer:
         else:
             self.reward += f(world, *c.args)
             self.steps += 1
-        if noop is not None and self.reward == reward and not world.done and noop(world) == key:
-            return c, PRUNE
+        if noop is not None and not world.done:
+            after = noop(world)
+            if (self.reward == reward and after == key) or (undo is not None and undo == (after, self.reward)):
+                return c, PRUNE
         after_bits = self.alpha(world)
         self.bits = after_bits
         if pre is None:
@@ -321,7 +327,14 @@ class Reducer:
             s = cur[i]
             t = type(s)
             if t is Act:
+                undo = None
+                if self.noop_state is not None and i + 1 < len(cur):
+                    nxt = cur[i + 1]
+                    if type(nxt) is Act and nxt.pre is None:  # a fresh action follows s
+                        undo = (self.noop_state(self.world), self.reward)
                 new, sig = self.action(s)
+                if undo is not None and sig == OK:
+                    self.undo = undo
                 if sig == STOP and type(new) is If:  # ACTION-LAZYBRANCH: the if goes before c
                     out = list(cur)
                     out.insert(i, new)

@@ -143,3 +143,18 @@ def test_validation_worlds_can_be_larger_than_training_worlds():
     extra = s.seed_domains[5:]
     assert len(extra) == 1 and extra[0][0] is s.validation_domain and s.i == 5
     assert s._start(5)[0].height == 12 and s._start(0)[0].height == 8
+
+
+def test_finalize_writes_an_empty_then_branch_as_a_negated_condition():
+    from pbrlang.synth.program import Act, If, Skip
+
+    turn = Act("turnLeft", ())
+    out = finalize((If((2, False), (Skip(),), (turn,)), Act("move", ())))
+    assert out[0].cond == (2, True) and out[0].then == (turn,) and out[0].orelse == ()
+    assert finalize((If((2, False), (Skip(),), ()),)) == ()  # nothing on either branch: gone
+
+
+def test_action_noop_prunes_an_enumerated_action_that_undoes_the_one_before():
+    domain, s = search(fourcorners())
+    assert s.reduce(driver.sketch_program("turnLeft(); turnRight(); ??C1", domain), 0).program is None
+    assert s.reduce(driver.sketch_program("turnLeft(); turnLeft(); ??C1", domain), 0).program is not None
