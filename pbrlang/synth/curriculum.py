@@ -90,8 +90,9 @@ def _with_library(task: Task, lib: Path, domain) -> Task:
     driver.prepare(task, domain)
     procs = domain.library.procedures
     named = _objects_named(task)
+    offered = procs if task.procedures is None else set(task.procedures) & set(procs)
     extra = [f"{n}({', '.join(a)})" for n, a in domain.signature.ground_skills()
-             if n in procs and (named is None or set(a) <= named)]
+             if n in offered and (named is None or set(a) <= named)]
     actions = list(task.actions) if task.actions is not None else [
         f"{n}({', '.join(a)})" if a else n for n, a in domain.signature.ground_skills() if n not in procs] + ["return"]
     return dataclasses.replace(task, actions=tuple(dict.fromkeys(actions + extra)))
@@ -166,7 +167,9 @@ def run_curriculum(
         domain = make(task.env, **task.env_args)
         task = _with_library(task, cur.library, domain)
         check_task(task, domain.signature)
-        log(f"{head}: synthesizing with {len(domain.library.procedures)} library procedure(s)")
+        calls = [a for a in task.actions if a.split("(")[0] in domain.library.procedures]
+        log(f"{head}: synthesizing with {len(domain.library.procedures)} library procedure(s)"
+            + (f", offered as {', '.join(calls)}" if calls else ", none offered"))
         live, progress = display(task) if display is not None else (None, None)
         try:
             s = driver.synthesize(task, domain, task.sketch, seed, progress, should_stop=should_stop, workers=workers)

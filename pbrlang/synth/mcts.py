@@ -46,6 +46,10 @@ class SketConfig:
     """Iterations per round (run in parallel by a pool)."""
     leading_hole: bool = False
     """Eq. 5's ``??C`` before each loop (see :func:`~pbrlang.synth.sketch.expand`)."""
+    widening: float = 0.0
+    """Progressive widening (an extension): a node with N visits has at most
+    ``ceil(N ** widening)`` children, so selection goes back to the good ones before
+    every production is tried; 0 expands all of a node's children first (§4.2)."""
 
 
 class Node:
@@ -112,9 +116,17 @@ class PBRSket:
         self.dead_leaves: set[tuple] = set()
 
     # -- the four steps -----------------------------------------------------------------
+    def _widen(self, node: Node) -> bool:
+        """Whether ``node`` may get a new child now."""
+        if not node.untried:
+            return False
+        if self.config.widening <= 0 or not node.children:
+            return True
+        return len(node.children) < math.ceil((node.visits + node.virtual) ** self.config.widening)
+
     def select(self) -> Node:
         node = self.root
-        while not node.untried and node.children:
+        while not self._widen(node) and node.children:
             live = [c for c in node.children if not c.dead]
             if not live:
                 break
@@ -123,7 +135,7 @@ class PBRSket:
         return node
 
     def expand(self, node: Node) -> Node:
-        if not node.untried:
+        if not node.untried or (not self._widen(node) and any(not c.dead for c in node.children)):
             return node  # a leaf sketch: simulate it again (its search resumes)
         child = Node(expand(node.sketch, node.untried.pop(0), self.config.leading_hole), node, self.config)
         node.children.append(child)

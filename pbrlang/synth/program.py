@@ -155,7 +155,8 @@ def find_pending_options(stmts: tuple, hole_id: int) -> tuple[Lit, ...]:
 
 
 def finalize(stmts: tuple) -> tuple:
-    """The program as output: unreached holes and completion markers removed, and an
+    """The program as output: unreached holes and completion markers removed (and a
+    loop left with no body), and an
     ``if (b) {} else {S}`` (IF-MERGE leaves one when S1 was only the merge action)
     written ``if (not b) {S}``."""
     out = []
@@ -164,7 +165,9 @@ def finalize(stmts: tuple) -> tuple:
         if t is Hole or t is Skip:
             continue
         if t is While:
-            out.append(While(s.cond, finalize(s.body), s.pre, s.post))
+            body = finalize(s.body)
+            if body:  # a loop whose body was never reached: empty, it could only spin
+                out.append(While(s.cond, body, s.pre, s.post))
         elif t is If:
             then, orelse = finalize(s.then), finalize(s.orelse)
             if not then and orelse:

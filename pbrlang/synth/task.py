@@ -54,6 +54,9 @@ class Task:
     """A directory of procedures (relative to the task file) offered as actions, e.g. the
     procedures earlier tasks of a curriculum were lifted to; list them in ``actions``
     like skills: ``skill_1(marker)``."""
+    procedures: tuple[str, ...] | None = None
+    """In a curriculum: the library procedures this step is offered (by name, e.g.
+    ``["findobject"]``); default: every procedure in the library."""
     threshold: float = 1.0
     """Reward threshold xi: a program reaching it on a seed solves that seed."""
     train_seeds: int = 5
@@ -93,6 +96,9 @@ class Task:
     leading_hole: bool = False
     """Eq. 5's ``??C`` before each loop; off: loops start their block, as in the
     paper's sketches (docs/synthesis.md)."""
+    widening: float = 0.0
+    """PBR_Sket's progressive widening exponent: a sketch node with N visits has at
+    most ceil(N ** widening) children; 0: all children first, as in §4.2."""
     out_dir: str = "out"
     """Directory for the program and its record, relative to the task file's directory
     unless absolute (the CLI's --out overrides it)."""
@@ -162,6 +168,7 @@ _TYPES: dict[str, tuple[type, ...]] = {
     "library": (str,),
     "predicates": (list,),
     "actions": (list,),
+    "procedures": (list,),
     "threshold": (int, float),
     "train_seeds": (int,),
     "eval_seeds": (int,),
@@ -180,6 +187,7 @@ _TYPES: dict[str, tuple[type, ...]] = {
     "max_loops": (int,),
     "mcts_batch": (int,),
     "leading_hole": (bool,),
+    "widening": (int, float),
 }
 
 
@@ -223,6 +231,10 @@ def load_task(path: str | Path) -> Task:
                      "bool": "true or false"}
             kinds = "a number" if float in want else " or ".join(names[t.__name__] for t in want)
             raise _err(path, source, key, f"{key!r} must be {kinds}, not {type(value).__name__} {value!r}")
+        if name == "procedures":
+            if not all(isinstance(v, str) and v.isidentifier() for v in value):
+                raise _err(path, source, key, f"{key!r} must be a list of procedure names")
+            value = tuple(value)
         if name in ("predicates", "actions"):
             if not all(isinstance(v, str) for v in value):
                 raise _err(path, source, key, f"{key!r} must be a list of strings")

@@ -11,7 +11,7 @@ from tests.cli.test_cli import assert_clean_error, pbr
 
 IDS = ["minigrid-findobject", "minigrid-crossing", "minigrid-lavacrossing", "minigrid-multiroom-open",
        "minigrid-multiroom", "minigrid-lockedroom", "minigrid-doorkey", "minigrid-unlockpickup",
-       "minigrid-doorkey-key", "minigrid-doorkey-unlock", "minigrid-lockedroom-key", "minigrid-lockedroom-unlock"]
+       "minigrid-doorkey-key", "minigrid-doorkey-door", "minigrid-doorkey-unlock", "minigrid-lockedroom-key", "minigrid-lockedroom-unlock"]
 
 
 def place(world, pos, direction):
@@ -243,6 +243,12 @@ def test_subgoal_tasks_end_on_picking_up_the_key_or_opening_the_locked_door():
     place(w, (dx - 1, dy), 0)
     assert unlock_task.skill("toggle")(w) == 1.0 and w.success and not w.done
     assert w.copy().subgoal == "unlock"
+    door_task = make("minigrid-doorkey-door")
+    w = door_task.reset(2)
+    place(w, (dx - 1, dy), 1)  # beside the door, facing south
+    assert door_task.skill("turnRight")(w) == 0.0 and not w.success  # facing west
+    place(w, (dx - 1, dy), 1)
+    assert door_task.skill("turnLeft")(w) == 1.0 and w.success and not w.done  # facing it (east)
 
 
 def test_the_open_subgoal_ends_on_opening_a_closed_door():

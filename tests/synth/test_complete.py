@@ -158,3 +158,9 @@ def test_action_noop_prunes_an_enumerated_action_that_undoes_the_one_before():
     domain, s = search(fourcorners())
     assert s.reduce(driver.sketch_program("turnLeft(); turnRight(); ??C1", domain), 0).program is None
     assert s.reduce(driver.sketch_program("turnLeft(); turnLeft(); ??C1", domain), 0).program is not None
+
+
+def test_finalize_drops_a_loop_whose_body_was_never_reached():
+    from pbrlang.synth.program import Act, Hole, While
+
+    assert finalize((While((2, True), (Hole(0),)), Act("move", ()))) == (Act("move", ()),)

@@ -59,7 +59,7 @@ def test_shipped_minigrid_curriculum_loads():
     from pathlib import Path
 
     cur = load_curriculum(Path(__file__).parents[2] / "tasks" / "minigrid" / "curriculum.toml")
-    assert len(cur.tasks) == 13 and all(t.exists() for t in cur.tasks)
+    assert len(cur.tasks) == 14 and all(t.exists() for t in cur.tasks)
 
 
 def test_library_procedures_are_offered_on_the_objects_the_task_names(tmp_path):
@@ -69,13 +69,19 @@ def test_library_procedures_are_offered_on_the_objects_the_task_names(tmp_path):
     from pbrlang.lang.parser import parse
     from pbrlang.synth.curriculum import _with_library
     from pbrlang.synth.lift import lift, write_procedure
+    import dataclasses
+
     from pbrlang.synth.task import load_task
 
     domain = make("minigrid-doorkey-key")
     write_procedure(lift(parse("while (not present(goal)) {\n    move();\n}\n"), "seek", domain.signature), tmp_path)
-    task = _with_library(load_task(Path(__file__).parents[2] / "tasks" / "minigrid" / "doorkey-key.toml"), tmp_path,
-                         domain)
+    step = load_task(Path(__file__).parents[2] / "tasks" / "minigrid" / "doorkey-key.toml")
+    task = _with_library(dataclasses.replace(step, procedures=None), tmp_path, domain)
     assert [a for a in task.actions if a.startswith("seek(")] == ["seek(key)"]  # the task names only the key
+    # a step's `procedures` key picks which library procedures it is offered
+    for procedures, offered in ((("seek",), ["seek(key)"]), (("other",), []), ((), [])):
+        task = _with_library(dataclasses.replace(step, procedures=procedures), tmp_path, make("minigrid-doorkey-key"))
+        assert [a for a in task.actions if a.startswith("seek(")] == offered
 
 
 def test_an_unsolved_step_is_reported_and_not_lifted(tmp_path):

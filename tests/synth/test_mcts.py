@@ -82,3 +82,16 @@ def test_pool_workers_use_the_env_args_the_domain_was_made_with():
     a = driver.synthesize(task, domain, None, seed=0, method="pbr", workers=1).record
     b = driver.synthesize(task, domain, None, seed=0, method="pbr", workers=2).record
     assert a["program"] == b["program"] and a["candidates"] == b["candidates"]
+
+
+def test_progressive_widening_bounds_the_children_by_the_visits():
+    import dataclasses
+
+    domain, config, sk = setup()
+    for widening, expected in ((0.0, 7), (0.5, 3)):  # 3 predicates: 1 + 2*3 productions at the root
+        cfg = dataclasses.replace(sk, widening=widening, sim_candidates=5, batch=1)
+        search = PBRSket(SerialLeaves(TASK.env, {}, config, domain=domain), cfg)
+        for _ in range(7):
+            assert not search.round()
+        # visits 1..7: ceil(sqrt(N)) allows a 2nd child at N = 2 and a 3rd at N = 5
+        assert search.root.visits == 7 and len(search.root.children) == expected

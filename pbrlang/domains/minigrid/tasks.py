@@ -54,6 +54,8 @@ _TURN = {"front": 0, "right": 1, "left": 3}
 
 _DOOR_SUBGOALS = {"open": "closedDoor", "unlock": "lockedDoor"}
 """Subgoals met by toggling such a door open."""
+_FACE_SUBGOALS = {"door": "lockedDoor"}
+"""Subgoals met by an action that leaves the agent facing such an object."""
 _MUTABLE = frozenset({"door", "key", "ball", "box"})
 """Object types that ``step`` mutates (a door's state, a carried object's position)."""
 
@@ -119,7 +121,8 @@ class MiniGridWorld:
             # episode goes on: the program must end by itself (the non-termination penalty
             # sees to it), as a procedure that a later task calls must return.
             event = (shut is not None and shut.is_open) or (
-                self.subgoal == "key" and action == PICKUP and _is(env.carrying, "key"))
+                self.subgoal == "key" and action == PICKUP and _is(env.carrying, "key")) or (
+                self.subgoal in _FACE_SUBGOALS and _is(self.cell("front"), _FACE_SUBGOALS[self.subgoal]))
             reward = env._reward() if event and not self.success else 0.0
         self.raw_reward += float(reward)
         gained = 0.0
@@ -439,6 +442,12 @@ class DoorKeyGetKey(DoorKey):
     """DoorKey up to picking up the key: the curriculum's key-fetching step."""
 
     SUBGOAL = "key"
+
+
+class DoorKeyFaceDoor(DoorKey):
+    """DoorKey up to facing the locked door (no key needed): the door-finding step."""
+
+    SUBGOAL = "door"
 
 
 class DoorKeyUnlock(DoorKey):
