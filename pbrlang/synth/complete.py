@@ -349,6 +349,9 @@ class PBRProg:
                     self.seeds.append(counterexample)
                     self.seed_domains.append((self.validation_domain, self.validation_budget))
                     n += 1
+                    # EVALs over a different set of seeds do not compare: start the
+                    # monotone bar again from the best program's EVAL over the new set
+                    self.moved_on_reward = self.evaluate(self.best)
                     failing = [n - 1]
                 self.i = failing[0]
             red = self.reduce(self.best, self.i)

@@ -178,7 +178,7 @@ class Search:
             result = ProgResult(r.status, Program((), 0), float("-inf"), 0, stats)
             return result, {"seeds": list(self.config.train_seeds), "sketch_found": None,
                             "mcts_iterations": r.stats.iterations, "tree_size": r.tree_size, "leaves": r.stats.leaves}
-        solved = len(best.seeds) if best.status == "solved" else 0
+        solved = len(best.seeds) if best.status == "solved" else best.seeds_solved
         result = ProgResult(r.status, best.program, best.quality, solved, stats)
         return result, {
             "seeds": list(best.seeds),

@@ -35,6 +35,8 @@ class LeafReport:
     """The training seeds (validation counterexamples included)."""
     stats: SearchStats
     """The leaf search's cumulative statistics."""
+    seeds_solved: int = 0
+    """Training seeds the search has got past (all of them when solved)."""
 
 
 class LeafSearches(Protocol):
@@ -84,7 +86,8 @@ def simulate_leaf(searches: dict, domain: Domain, config: SearchConfig, low: str
         search = searches[leaf] = leaf_search(domain, leaf, config, low)
     result = search.run(max_candidates=candidates)
     quality = leaf_quality(search, result)
-    return LeafReport(leaf, quality, result.status, result.program, tuple(search.seeds), dataclasses.replace(result.stats))
+    return LeafReport(leaf, quality, result.status, result.program, tuple(search.seeds), dataclasses.replace(result.stats),
+                      result.seeds_solved)
 
 
 class SerialLeaves:

@@ -49,6 +49,7 @@ def test_leaf_search_resumes_its_queue():
     second = leaves.simulate([(leaf, 50)])[0]
     assert leaves.searches[leaf] is search and queued > 0
     assert second.stats.candidates > first.stats.candidates >= 50
+    assert second.seeds_solved == min(search.i, len(search.seeds))  # what the run record reports
 
 
 def test_same_seed_same_program_with_any_worker_count(tmp_path):
