@@ -185,9 +185,9 @@ class PBRProg:
         self.budget = config.budget.resolve(domain.horizon)
         self.skills = skill_table(domain, config)
         self.alpha = domain.abstraction()
-        self.cycles = domain.cycle_keys() if config.skip_cycles else None
-        keys = domain.cycle_keys() if config.prune_noops else None
-        self.noop_state = keys[1] if keys is not None else None
+        keys = domain.cycle_keys()
+        self.cycles = keys if config.skip_cycles else None
+        self.noop_state = keys[1] if keys is not None and config.prune_noops else None
         self.mask = config.predicate_mask
         self.seeds: list[int] = list(config.train_seeds)
         self.seed_domains: list[tuple[Domain, Budget]] = [(domain, self.budget)] * len(self.seeds)

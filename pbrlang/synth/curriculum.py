@@ -168,8 +168,10 @@ def run_curriculum(
         task = _with_library(task, cur.library, domain)
         check_task(task, domain.signature)
         calls = [a for a in task.actions if a.split("(")[0] in domain.library.procedures]
+        missing = sorted(set(task.procedures or ()) - set(domain.library.procedures))
         log(f"{head}: synthesizing with {len(domain.library.procedures)} library procedure(s)"
-            + (f", offered as {', '.join(calls)}" if calls else ", none offered"))
+            + (f", offered as {', '.join(calls)}" if calls else ", none offered")
+            + (f"; not in the library (an earlier step unsolved?): {', '.join(missing)}" if missing else ""))
         live, progress = display(task) if display is not None else (None, None)
         try:
             s = driver.synthesize(task, domain, task.sketch, seed, progress, should_stop=should_stop, workers=workers)

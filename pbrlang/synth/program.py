@@ -155,10 +155,9 @@ def find_pending_options(stmts: tuple, hole_id: int) -> tuple[Lit, ...]:
 
 
 def finalize(stmts: tuple) -> tuple:
-    """The program as output: unreached holes and completion markers removed (and a
-    loop left with no body), and an
-    ``if (b) {} else {S}`` (IF-MERGE leaves one when S1 was only the merge action)
-    written ``if (not b) {S}``."""
+    """The program as output: unreached holes, completion markers and loops left with no
+    body removed; ``if (b) {} else {S}`` (IF-MERGE leaves one when S1 was only the merge
+    action) written ``if (not b) {S}``."""
     out = []
     for s in stmts:
         t = type(s)

@@ -159,14 +159,9 @@ class MiniGridWorld:
         return seen
 
     def snapshot(self) -> tuple:
-        """Everything the future depends on (agent pose, carried object, the grid)."""
-        env = self.env
-        carrying = env.carrying
-        return (
-            tuple(env.agent_pos), env.agent_dir, env.step_count,
-            None if carrying is None else (carrying.type, carrying.color),
-            env.grid.encode().tobytes(), self.done, self.success,
-        )
+        """Everything the future depends on: the cycle key (pose, carried object, grid,
+        episode flags) and MiniGrid's step counter."""
+        return _state(self) + (self.env.step_count,)
 
 
 def _is(obj, name: str) -> bool:
