@@ -245,6 +245,7 @@ def test_subgoal_tasks_end_on_picking_up_the_key_or_opening_the_locked_door():
     assert w.copy().subgoal == "unlock"
     door_task = make("minigrid-doorkey-door")
     w = door_task.reset(2)
+    assert w.env.carrying.type == "key" and not any(o is not None and o.type == "key" for o in w.env.grid.grid)
     place(w, (dx - 1, dy), 1)  # beside the door, facing south
     assert door_task.skill("turnRight")(w) == 0.0 and not w.success  # facing west
     place(w, (dx - 1, dy), 1)

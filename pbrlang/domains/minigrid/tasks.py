@@ -256,6 +256,10 @@ class MiniGridTask(Domain):
     def make_env(self, **env_args):
         raise NotImplementedError
 
+    def prepare(self, env) -> None:
+        """Change a freshly reset environment into the task's initial state (a
+        curriculum step's simplified world); MiniGrid's own tasks keep it as it is."""
+
     # -- Domain interface -----------------------------------------------------------
     def reset(self, seed: int) -> MiniGridWorld:
         """A fresh episode for ``seed``: an independent copy of the seed's initial state."""
@@ -264,6 +268,7 @@ class MiniGridTask(Domain):
             env = self.make_env(**self.settings)
             env.reset(seed=seed)
             env.gen_obs = _no_observation  # programs read the grid, not the agent's view
+            self.prepare(env)
             if len(self._starts) >= self.CACHE:
                 self._starts.pop(next(iter(self._starts)))
             start = self._starts[seed] = MiniGridWorld(env, self.SUBGOAL)
@@ -440,9 +445,17 @@ class DoorKeyGetKey(DoorKey):
 
 
 class DoorKeyFaceDoor(DoorKey):
-    """DoorKey up to facing the locked door (no key needed): the door-finding step."""
+    """DoorKey with the key already in hand, up to facing the locked door: the
+    door-finding step.  (With the key on the floor, many worlds put it in the one
+    cell from which the door can be faced.)"""
 
     SUBGOAL = "door"
+
+    def prepare(self, env) -> None:
+        for i, obj in enumerate(env.grid.grid):
+            if obj is not None and obj.type == "key":
+                env.grid.grid[i], env.carrying = None, obj
+                obj.cur_pos = (-1, -1)  # as MiniGrid marks a carried object
 
 
 class DoorKeyUnlock(DoorKey):
