@@ -58,8 +58,16 @@ def test_bad_curriculum_files(tmp_path):
 def test_shipped_minigrid_curriculum_loads():
     from pathlib import Path
 
+    from pbrlang.synth.curriculum import procedure_name
+    from pbrlang.synth.task import load_task
+
     cur = load_curriculum(Path(__file__).parents[2] / "tasks" / "minigrid" / "curriculum.toml")
     assert len(cur.tasks) == 14 and all(t.exists() for t in cur.tasks)
+    lifted: set[str] = set()
+    for file in cur.tasks:  # a step is offered only procedures that earlier steps lift
+        task = load_task(file)
+        assert set(task.procedures or ()) <= lifted, (task.name, set(task.procedures) - lifted)
+        lifted.add(procedure_name(task))
 
 
 def test_library_procedures_are_offered_on_the_objects_the_task_names(tmp_path):
