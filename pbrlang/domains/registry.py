@@ -58,7 +58,7 @@ for _id, _cls, _summary in (
     ("minigrid-lockedroom", "LockedRoom", "MiniGrid LockedRoom: fetch the key, unlock the goal's room (19x19)"),
     ("minigrid-doorkey", "DoorKey", "MiniGrid DoorKey: key, locked door, goal (8x8)"),
     ("minigrid-doorkey-key", "DoorKeyGetKey", "MiniGrid DoorKey until the key is picked up (curriculum step)"),
-    ("minigrid-doorkey-door", "DoorKeyFaceDoor", "MiniGrid DoorKey until the agent faces the locked door (curriculum step)"),
+    ("minigrid-doorkey-door", "DoorKeyFaceDoor", "MiniGrid DoorKey, key in hand, until the agent faces the locked door (curriculum step)"),
     ("minigrid-doorkey-unlock", "DoorKeyUnlock", "MiniGrid DoorKey until the locked door is open (curriculum step)"),
     ("minigrid-lockedroom-key", "LockedRoomGetKey", "MiniGrid LockedRoom until the key is picked up (curriculum step)"),
     ("minigrid-lockedroom-unlock", "LockedRoomUnlock", "MiniGrid LockedRoom until the locked door is open (curriculum step)"),

@@ -446,8 +446,8 @@ class DoorKeyGetKey(DoorKey):
 
 class DoorKeyFaceDoor(DoorKey):
     """DoorKey with the key already in hand, up to facing the locked door: the
-    door-finding step.  (With the key on the floor, many worlds put it in the one
-    cell from which the door can be faced.)"""
+    door-finding step.  (On the floor, the key lies in the one cell the door can be
+    faced from in 8% of the worlds, and in the way along the walls in more.)"""
 
     SUBGOAL = "door"
 
