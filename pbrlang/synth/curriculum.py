@@ -85,14 +85,16 @@ class StepResult:
 
 
 def _with_library(task: Task, lib: Path, domain) -> Task:
-    """The task with the library among its actions (every ground instance of each procedure)."""
+    """The task with the library among its actions: each procedure on every tuple of
+    distinct objects the task names.  Lifting gives each object its own parameter
+    (Fig. 18), so a procedure never did what a call with a repeated object asks."""
     task = with_overrides(task, library=str(lib.resolve()))
     driver.prepare(task, domain)
     procs = domain.library.procedures
     named = _objects_named(task)
     offered = procs if task.procedures is None else set(task.procedures) & set(procs)
     extra = [f"{n}({', '.join(a)})" for n, a in domain.signature.ground_skills()
-             if n in offered and (named is None or set(a) <= named)]
+             if n in offered and (named is None or set(a) <= named) and len(set(a)) == len(a)]
     actions = list(task.actions) if task.actions is not None else [
         f"{n}({', '.join(a)})" if a else n for n, a in domain.signature.ground_skills() if n not in procs] + ["return"]
     return dataclasses.replace(task, actions=tuple(dict.fromkeys(actions + extra)))

@@ -90,6 +90,13 @@ def test_library_procedures_are_offered_on_the_objects_the_task_names(tmp_path):
     for procedures, offered in ((("seek",), ["seek(key)"]), (("other",), []), ((), [])):
         task = _with_library(dataclasses.replace(step, procedures=procedures), tmp_path, make("minigrid-doorkey-key"))
         assert [a for a in task.actions if a.startswith("seek(")] == offered
+    # two objects give two parameters, so a call repeats none of them
+    write_procedure(lift(parse("while (not present(goal)) {\n    move();\n}\npickUp(key);\n"), "fetch",
+                         domain.signature), tmp_path)
+    two = dataclasses.replace(step, procedures=("fetch",), predicates=(*step.predicates, "present(goal)"))
+    task = _with_library(two, tmp_path, make("minigrid-doorkey-key"))
+    calls = [a for a in task.actions if a.startswith("fetch(")]
+    assert sorted(calls) == ["fetch(goal, key)", "fetch(key, goal)"]
 
 
 def test_an_unsolved_step_is_reported_and_not_lifted(tmp_path):
