@@ -332,6 +332,9 @@ def read_source(path: str | Path) -> str:
         raise PbrError(Diagnostic("is a directory, not a .pbr file", str(path))) from None
     except OSError as e:
         raise PbrError(Diagnostic(f"cannot read file: {e.strerror}", str(path))) from None
+    if p.suffix == ".toml":
+        raise PbrError(Diagnostic(f"a task or curriculum file, not a .pbr program: `pbrlang synth {path}` "
+                                  "synthesizes it", str(path)))
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as e:

@@ -82,6 +82,14 @@ def test_bad_inputs_exit_2_without_traceback(tmp_path, content, fragment):
     assert p.read_bytes() == content  # fmt never touches a file it cannot parse
 
 
+def test_a_task_file_given_as_a_program_points_to_synth():
+    task = Path(__file__).parents[2] / "tasks" / "karel" / "maze.toml"
+    before = task.read_bytes()
+    for cmd in (["run", task, "--env", "karel-maze"], ["check", task], ["fmt", task]):
+        assert_clean_error(pbr(*cmd), "a task or curriculum file, not a .pbr program", f"pbrlang synth {task}")
+    assert task.read_bytes() == before
+
+
 def test_check_against_signature(tmp_path):
     p = tmp_path / "prog.pbr"
     p.write_text("while (not presnt(marker)) {\n    pickUp(key);\n    move(marker);\n}\n")
