@@ -128,7 +128,7 @@ def bench_karel(s: BenchSettings, log: Callable[[str], None] = print) -> dict:
     for v in variants:
         for name in s.tasks:
             if v.use_sketch and load_task(ROOT / "tasks" / "karel" / f"{name}.toml").sketch is None:
-                continue  # no ground-truth sketch (DoorKey)
+                continue  # the task file has no ground-truth sketch
             for trial in range(s.trials):
                 key = run_key(v, name, trial, s)
                 if key in data["runs"]:

@@ -20,7 +20,9 @@ from pbrlang.domains.base import BadEnvArg, make
 from pbrlang.lang.check import check
 from pbrlang.lang.loader import load
 from pbrlang.lang.parser import parse, read_source
-from pbrlang.lang.printer import print_program
+from pbrlang.lang import ast as A
+from pbrlang.lang.printer import print_cond, print_program
+from pbrlang.synth.task import load_task
 from pbrlang.runtime.evaluate import SerialEvaluator
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -76,6 +78,60 @@ def test_program_solves_task(task):
 def test_every_task_has_a_program():
     shipped = {p.stem for p in PROGRAMS.glob("*.pbr")}
     assert shipped == set(TASKS)
+
+
+# -- (a') completions of a task file's sketch, in the synthesizer's own DSL ----------------
+
+COMPLETIONS = PROGRAMS / "sketch-completions"
+
+
+def completes(sketch: tuple, body: tuple) -> bool:
+    """``body`` is ``sketch`` with each ``??C`` replaced by loop-free, single-literal code."""
+
+    def block(stmts) -> bool:
+        for s in stmts:
+            if isinstance(s, A.While) or isinstance(s, A.Hole):
+                return False
+            if isinstance(s, A.If) and not (literal(s.cond) and block(s.then) and block(s.orelse)):
+                return False
+        return True
+
+    def literal(c) -> bool:
+        return isinstance(c, A.Pred) or (isinstance(c, A.Not) and isinstance(c.arg, A.Pred))
+
+    if not sketch:
+        return not body
+    head, rest = sketch[0], sketch[1:]
+    if isinstance(head, A.Hole):
+        return any(block(body[:k]) and completes(rest, body[k:]) for k in range(len(body) + 1))
+    return (
+        bool(body)
+        and isinstance(head, A.While)
+        and isinstance(body[0], A.While)
+        and print_cond(head.cond) == print_cond(body[0].cond)
+        and completes(head.body, body[0].body)
+        and completes(rest, body[1:])
+    )
+
+
+def test_completions_complete_their_task_sketch_and_solve_the_task():
+    shipped = sorted(COMPLETIONS.glob("*.pbr"))
+    assert [p.stem for p in shipped] == ["doorkey"]
+    for path in shipped:
+        task = load_task(ROOT / "tasks" / "karel" / f"{path.stem}.toml")
+        sketch = parse(task.sketch).body
+        assert completes(sketch, parse(read_source(path), str(path)).body)
+        ev = evaluate(path, path.stem, range(1000))
+        assert ev.mean_reward == 1.0 and ev.success_rate == 1.0 and ev.budget_stops == 0
+
+
+def test_completes_rejects_other_shapes():
+    sketch = parse("while (not present(marker)) { ??C } ??C").body
+    assert completes(sketch, parse("while (not present(marker)) { move(); } turnLeft();").body)
+    assert not completes(sketch, parse("while (frontIsClear()) { move(); }").body)
+    assert not completes(sketch, parse("move(); while (not present(marker)) { move(); }").body)
+    assert not completes(sketch, parse("while (not present(marker)) { while (frontIsClear()) { move(); } }").body)
+    assert not completes(sketch, parse("while (not present(marker)) { if (frontIsClear() and leftIsClear()) { move(); } }").body)
 
 
 # -- (b) the paper's figure programs ---------------------------------------------------

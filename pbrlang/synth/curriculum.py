@@ -85,29 +85,8 @@ class StepResult:
 
 
 def _with_library(task: Task, lib: Path, domain) -> Task:
-    """The task with the library among its actions: each procedure on every tuple of
-    distinct objects the task names.  Lifting gives each object its own parameter
-    (Fig. 18), so a procedure never did what a call with a repeated object asks."""
-    task = with_overrides(task, library=str(lib.resolve()))
-    driver.prepare(task, domain)
-    procs = domain.library.procedures
-    named = _objects_named(task)
-    offered = procs if task.procedures is None else set(task.procedures) & set(procs)
-    extra = [f"{n}({', '.join(a)})" for n, a in domain.signature.ground_skills()
-             if n in offered and (named is None or set(a) <= named) and len(set(a)) == len(a)]
-    actions = list(task.actions) if task.actions is not None else [
-        f"{n}({', '.join(a)})" if a else n for n, a in domain.signature.ground_skills() if n not in procs] + ["return"]
-    return dataclasses.replace(task, actions=tuple(dict.fromkeys(actions + extra)))
-
-
-def _objects_named(task: Task) -> set[str] | None:
-    """The objects the task's own predicates and actions mention (``present(key)``
-    names ``key``), or None when they name none.  Library procedures are offered
-    on these objects only: each instance is one more action."""
-    specs = [*(task.predicates or ()), *(task.actions or ())]
-    named = {a.strip() for spec in specs for m in re.finditer(r"\(([^)]*)\)", spec)
-             for a in m.group(1).split(",") if a.strip()}
-    return named or None
+    """The task with the library directory ``lib`` and its procedures among the actions."""
+    return driver.offer_library(with_overrides(task, library=str(lib.resolve())), domain)
 
 
 def procedure_name(task: Task) -> str:

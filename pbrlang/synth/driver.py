@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import re
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -95,7 +96,37 @@ def prepare(task: Task, domain: Domain) -> Library | None:
     return lib
 
 
+def offer_library(task: Task, domain: Domain) -> Task:
+    """The task with its library procedures among its actions (§4.3): each procedure it is
+    offered (``procedures``; all when unset) on every tuple of distinct objects the task
+    names.  Lifting gives each object its own parameter (Fig. 18), so a procedure never
+    did what a call with a repeated object asks."""
+    lib = prepare(task, domain)
+    if lib is None:
+        return task
+    procs = lib.procedures
+    named = _objects_named(task)
+    offered = procs if task.procedures is None else set(task.procedures) & set(procs)
+    ground = domain.signature.ground_skills()
+    extra = [f"{n}({', '.join(a)})" for n, a in ground
+             if n in offered and (named is None or set(a) <= named) and len(set(a)) == len(a)]
+    actions = list(task.actions) if task.actions is not None else [
+        f"{n}({', '.join(a)})" if a else n for n, a in ground if n not in procs] + ["return"]
+    return dataclasses.replace(task, actions=tuple(dict.fromkeys(actions + extra)))
+
+
+def _objects_named(task: Task) -> set[str] | None:
+    """The objects the task's own predicates and actions mention (``present(key)``
+    names ``key``), or None when they name none.  Library procedures are offered
+    on these objects only: each instance is one more action."""
+    specs = [*(task.predicates or ()), *(task.actions or ())]
+    named = {a.strip() for spec in specs for m in re.finditer(r"\(([^)]*)\)", spec)
+             for a in m.group(1).split(",") if a.strip()}
+    return named or None
+
+
 def configure(task: Task, domain: Domain, seed: int) -> SearchConfig:
+    task = offer_library(task, domain)
     lib = prepare(task, domain)
     sig = domain.signature
     return SearchConfig(

@@ -45,6 +45,14 @@ def test_curriculum_lifts_calls_and_resumes(tmp_path):
     again = pbr("synth", cur, "--json", "--workers", "1")
     assert [s["status"] for s in json.loads(again.stdout)] == ["skipped", "skipped"]
     assert "still solves it" in again.stderr
+    # a task file naming the library is offered its procedures outside a curriculum too,
+    # even with an explicit action list
+    (tmp_path / "direct.toml").write_text(STEP2.replace('name = "corners-again"', 'name = "direct"')
+                                          + 'library = "lib"\nprocedures = ["corners"]\n')
+    direct = pbr("synth", tmp_path / "direct.toml", "--json", "--workers", "1")
+    assert direct.returncode == 0, direct.stderr
+    rec = json.loads(direct.stdout)
+    assert rec["status"] == "solved" and "corners(marker);" in rec["program"]
 
 
 def test_bad_curriculum_files(tmp_path):
@@ -111,3 +119,30 @@ def test_an_unsolved_step_is_reported_and_not_lifted(tmp_path):
     assert steps[0]["status"] != "solved" and steps[0]["call"] == "" and steps[1]["status"] == "solved"
     assert sorted(p.name for p in (tmp_path / "lib").iterdir()) == ["corners2.pbr"]
     assert "not added to the library" in r.stderr
+
+
+def test_shipped_karel_doorkey_curriculum_loads():
+    from pathlib import Path
+
+    from pbrlang.synth.curriculum import procedure_name
+    from pbrlang.synth.task import load_task
+
+    cur = load_curriculum(Path(__file__).parents[2] / "tasks" / "karel" / "doorkey-curriculum" / "curriculum.toml")
+    key, final = (load_task(f) for f in cur.tasks)
+    assert (key.env, final.env) == ("karel-doorkey", "karel-doorkey")
+    assert procedure_name(key) == "doorkey_key" and key.threshold == 0.5  # HPRL's reward for the key
+    assert final.threshold > 0.99 and final.sketch is None and final.leading_hole
+
+
+def test_recorded_karel_doorkey_curriculum_solves_doorkey():
+    """docs/benchmarks/karel-doorkey-curriculum: the key step's procedure picks every key,
+    and the last step's program, linked against that library, solves DoorKey."""
+    from pathlib import Path
+
+    rec = Path(__file__).parents[2] / "docs" / "benchmarks" / "karel-doorkey-curriculum"
+    for prog, reward in (("doorkey-key.pbr", 0.5), ("doorkey.pbr", 1.0)):
+        r = pbr("run", rec / prog, "--env", "karel-doorkey", "--lib", rec / "lib", "--seeds", "1000",
+                "--json", "--no-episodes")
+        assert r.returncode == 0, r.stderr
+        out = json.loads(r.stdout)
+        assert out["mean_reward"] == reward and out["min_reward"] == reward and out["budget_stops"] == 0, prog
