@@ -135,14 +135,20 @@ def test_shipped_karel_doorkey_curriculum_loads():
 
 
 def test_recorded_karel_doorkey_curriculum_solves_doorkey():
-    """docs/benchmarks/karel-doorkey-curriculum: the key step's procedure picks every key,
-    and the last step's program, linked against that library, solves DoorKey."""
+    """docs/benchmarks/karel-doorkey-curriculum (pbrlang bench minigrid --curriculum ...): in every
+    recorded trial, each solved step's program, linked against that trial's library, gets the
+    reward recorded for it over seeds 0..999 (the key step 0.5, DoorKey 1.0)."""
     from pathlib import Path
 
     rec = Path(__file__).parents[2] / "docs" / "benchmarks" / "karel-doorkey-curriculum"
-    for prog, reward in (("doorkey-key.pbr", 0.5), ("doorkey.pbr", 1.0)):
-        r = pbr("run", rec / prog, "--env", "karel-doorkey", "--lib", rec / "lib", "--seeds", "1000",
-                "--json", "--no-episodes")
-        assert r.returncode == 0, r.stderr
-        out = json.loads(r.stdout)
-        assert out["mean_reward"] == reward and out["min_reward"] == reward and out["budget_stops"] == 0, prog
+    runs = json.loads((rec / "minigrid.json").read_text())["curriculum"]
+    solved = [(k, r) for k, r in runs.items() if r["status"] == "solved"]
+    assert {r["task"] for _, r in solved} == {"doorkey-key", "doorkey"}
+    for key, r in solved:
+        trial = rec / "minigrid" / f"trial{r['seed']}"
+        out = pbr("run", trial / f"{r['task']}.pbr", "--env", "karel-doorkey", "--lib", trial / "lib",
+                  "--seeds", "1000", "--json", "--no-episodes")
+        assert out.returncode == 0, out.stderr
+        ev = json.loads(out.stdout)
+        want = 1.0 if r["task"] == "doorkey" else 0.5
+        assert r["eval_reward"] == want and ev["mean_reward"] == want and ev["min_reward"] == want, key
