@@ -17,13 +17,13 @@ from pathlib import Path
 import pytest
 
 from pbrlang.domains.base import BadEnvArg, make
+from pbrlang.lang import ast as A
 from pbrlang.lang.check import check
 from pbrlang.lang.loader import load
 from pbrlang.lang.parser import parse, read_source
-from pbrlang.lang import ast as A
 from pbrlang.lang.printer import print_cond, print_program
-from pbrlang.synth.task import load_task
 from pbrlang.runtime.evaluate import SerialEvaluator
+from pbrlang.synth.task import load_task
 
 ROOT = Path(__file__).resolve().parent.parent
 PROGRAMS = ROOT / "programs" / "karel"
