@@ -242,6 +242,9 @@ class Reducer:
         self.noop_state = noop_state
         self.undo = None
         """(state key, reward) before the action just run, when the next one is fresh."""
+        self.merge_points: list[tuple] = []
+        """For each pending conditional being run, innermost last: the statements after
+        it (its S2), where IF-MERGE may merge the last action of its body."""
         self.skills = skills
         self.alpha = alpha
         self.mask = mask
@@ -267,7 +270,12 @@ class Reducer:
         """Run action ``c`` by the rules of Fig. 9.  With ``noop_state``, an action run for
         the first time (``enumerated``: fresh from EXPAND) that changes neither the world
         nor the reward, or that undoes the action just before it (``turnLeft(); turnRight()``),
-        is pruned (ACTION-NOOP, an extension): no seed justifies it there."""
+        is pruned (ACTION-NOOP, an extension): no seed justifies it there.  Not so an
+        action in a pending conditional's body that IF-MERGE may merge with an action of
+        the conditional's S2: there it is the branch rejoining the main path, and the
+        merged action does run on other iterations (CleanHouse's wall follower gets
+        ``if (not frontIsClear()) { turnRight(); } move();`` from a ``move()`` into the
+        wall of a corner)."""
         undo, self.undo = self.undo, None
         bits = self.bits
         pre = c.pre
@@ -303,7 +311,8 @@ class Reducer:
             self.steps += 1
         if noop is not None and not world.done:
             after = noop(world)
-            if (self.reward == reward and after == key) or (undo is not None and undo == (after, self.reward)):
+            if ((self.reward == reward and after == key) or (undo is not None and undo == (after, self.reward))) \
+                    and not self._merge_point(c):
                 return c, PRUNE
         after_bits = self.alpha(world)
         self.bits = after_bits
@@ -317,6 +326,10 @@ class Reducer:
             self.status = Status.TERMINATED
             return c, END
         return c, OK
+
+    def _merge_point(self, c: Act) -> bool:
+        """Whether IF-MERGE may merge ``c`` into the S2 of the innermost pending conditional."""
+        return bool(self.merge_points) and any(type(s) is Act and s.same_action(c) for s in self.merge_points[-1])
 
     # -- sequences (COMP1 / COMP2) -------------------------------------------------------
     def seq(self, stmts: tuple) -> tuple[tuple, int]:
@@ -402,7 +415,12 @@ class Reducer:
             if sig != OK:
                 return sig, i
             return OK, i + 1
-        then, sig = self.seq(s.then)
+        if self.noop_state is None:
+            then, sig = self.seq(s.then)
+        else:
+            self.merge_points.append(rest)
+            then, sig = self.seq(s.then)
+            self.merge_points.pop()
         if sig == SKIP:
             merged = if_merge(s.cond, then, rest)
             if merged is None:  # IF-MERGE-FAIL
