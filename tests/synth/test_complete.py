@@ -74,6 +74,24 @@ def test_action_noop_prunes_an_enumerated_action_that_does_nothing():
     assert s.reduce(turn, 0).program is not None
 
 
+def test_action_noop_keeps_an_action_if_merge_may_merge():
+    """A ``move()`` into the wall of a corner, last in a pending conditional's body and
+    also after the conditional, is the branch rejoining the main path (IF-MERGE): kept.
+    (CleanHouse's wall follower is derived through such a candidate.)"""
+    from pbrlang.synth.program import Act, Hole, If, Program
+
+    domain, s = search(fourcorners())  # the agent starts at (10, 2) facing East
+    to_corner = (Act("turnLeft"), Act("turnLeft"), Act("move"))  # (10, 1), facing the west wall
+
+    def program(after: str) -> Program:
+        branch = If((0, False), (Act("turnLeft"), Act("move"), Hole(4)), (), True, ((0, False),))
+        return Program(to_corner + (branch, Act(after)), 5)  # turnLeft faces the south wall
+
+    kept = s.reduce(program("move"), 0)
+    assert kept.program is not None and kept.hole == 4
+    assert s.reduce(program("turnRight"), 0).program is None  # no merge point: ACTION-NOOP prunes
+
+
 def test_close_solved_ends_a_program_at_a_hole_reached_after_its_seed_is_solved():
     domain, s = search(fourcorners())
     walk = "while (frontIsClear()) { move(); } turnLeft(); while (frontIsClear()) { move(); } put(marker);"
