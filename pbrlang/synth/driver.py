@@ -153,7 +153,7 @@ def conditions(config: SearchConfig) -> tuple[tuple[int, bool], ...]:
 def sket_config(task: Task, config: SearchConfig) -> SketConfig:
     return SketConfig(conditions(config), cp=task.cp, sim_candidates=task.sim_candidates,
                       max_loops=task.max_loops, batch=task.mcts_batch, leading_hole=task.leading_hole,
-                      widening=task.widening)
+                      widening=task.widening, backup=task.mcts_backup)
 
 
 class Search:

@@ -10,7 +10,8 @@ Each iteration does the paper's four steps:
 * **Simulation** — Appendix D's heuristic: the new node's remaining ``??S``
   become ``??C`` (the nearest leaf), and ``q = PBR_Prog(e, leaf, Q, xi)`` with a
   budget of ``sim_candidates``; a leaf sampled again resumes its own queue Q;
-* **Backpropagation** — ``q`` is averaged into every node on the path.
+* **Backpropagation** — ``q`` is averaged into every node on the path (or, with
+  ``backup = "max"``, an extension, the best ``q`` is kept).
 
 The search stops when a leaf yields a program at the threshold, or at the budget.
 Simulations run in rounds of ``batch`` iterations (a *virtual loss* keeps a
@@ -50,12 +51,16 @@ class SketConfig:
     """Progressive widening (an extension): a node with N visits has at most
     ``ceil(N ** widening)`` children, so selection goes back to the good ones before
     every production is tried; 0 expands all of a node's children first (§4.2)."""
+    backup: str = "mean"
+    """What UCT's R_u is: ``mean``, the average q of the simulations through u (§4.2),
+    or ``max`` (an extension), the best q under u, so one promising leaf is not
+    averaged away by its siblings where rewards are sparse (docs/synthesis.md)."""
 
 
 class Node:
     """A search-tree node: a sketch, its visit count N_u and reward sum."""
 
-    __slots__ = ("sketch", "parent", "children", "untried", "visits", "total", "virtual", "dead")
+    __slots__ = ("sketch", "parent", "children", "untried", "visits", "total", "best", "virtual", "dead")
 
     def __init__(self, sketch: tuple, parent: "Node | None", config: SketConfig):
         self.sketch = sketch
@@ -66,16 +71,18 @@ class Node:
         )
         self.visits = 0
         self.total = 0.0
+        self.best = 0.0
+        """The best q of a simulation through this node (R_u with ``backup = "max"``)."""
         self.virtual = 0
         self.dead = False
         """No simulation under this node can improve any more (exhausted leaf searches)."""
 
-    def uct(self, parent_visits: int, cp: float) -> float:
+    def uct(self, parent_visits: int, cp: float, backup: str = "mean") -> float:
         n = self.visits + self.virtual
         if n == 0:
             return math.inf
-        mean = self.total / n  # a virtual visit counts as reward 0
-        return mean + 2 * cp * math.sqrt(2 * math.log(max(parent_visits, 1)) / n)
+        r = self.total / n if backup == "mean" else self.best  # a virtual visit counts as reward 0
+        return r + 2 * cp * math.sqrt(2 * math.log(max(parent_visits, 1)) / n)
 
     def size(self) -> int:
         return 1 + sum(c.size() for c in self.children)
@@ -131,7 +138,7 @@ class PBRSket:
             if not live:
                 break
             n = node.visits + node.virtual
-            node = max(live, key=lambda c: c.uct(n, self.config.cp))
+            node = max(live, key=lambda c: c.uct(n, self.config.cp, self.config.backup))
         return node
 
     def expand(self, node: Node) -> Node:
@@ -147,6 +154,7 @@ class PBRSket:
         while node is not None:
             node.visits += 1
             node.total += q
+            node.best = max(node.best, q)
             node.virtual -= 1
             if node.children and not node.untried and all(c.dead for c in node.children):
                 node.dead = True

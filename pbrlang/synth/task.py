@@ -99,6 +99,9 @@ class Task:
     widening: float = 0.0
     """PBR_Sket's progressive widening exponent: a sketch node with N visits has at
     most ceil(N ** widening) children; 0: all children first, as in §4.2."""
+    mcts_backup: str = "mean"
+    """PBR_Sket's R_u in UCT: ``mean`` of the q backed up through a node (§4.2) or
+    their ``max`` (an extension, for sparse rewards)."""
     out_dir: str = "out"
     """Directory for the program and its record, relative to the task file's directory
     unless absolute (the CLI's --out overrides it)."""
@@ -188,6 +191,7 @@ _TYPES: dict[str, tuple[type, ...]] = {
     "mcts_batch": (int,),
     "leading_hole": (bool,),
     "widening": (int, float),
+    "mcts_backup": (str,),
 }
 
 
@@ -249,6 +253,8 @@ def load_task(path: str | Path) -> Task:
         raise _err(path, source, None, "missing key 'env' (the domain id, e.g. env = \"karel-harvester\")")
     if values.get("eval_scope", "all") not in ("all", "progress"):
         raise _err(path, source, "eval_scope", "'eval_scope' must be \"all\" or \"progress\"")
+    if values.get("mcts_backup", "mean") not in ("mean", "max"):
+        raise _err(path, source, "mcts_backup", "'mcts_backup' must be \"mean\" or \"max\"")
     for k in ("train_seeds", "eval_seeds", "max_candidates", "sim_candidates", "mcts_batch"):
         if k in values and values[k] < 1:
             raise _err(path, source, k, f"{k!r} must be at least 1")

@@ -29,6 +29,24 @@ def test_uct_formula():
     assert math.isclose(n.uct(10, 0.5), 2.0 / 5 + 2 * 0.5 * math.sqrt(2 * math.log(10) / 5))
 
 
+def test_max_backup_keeps_the_best_q_of_a_subtree():
+    """With ``backup = "max"`` R_u is the best q backed up through u, not the mean."""
+    import dataclasses
+
+    _, _, sk = setup()
+    search = PBRSket(None, dataclasses.replace(sk, backup="max"))
+    child = Node(expand(ROOT, None), search.root, search.config)
+    search.root.children.append(child)
+    for q in (0.9, 0.1, 0.2):
+        child.virtual += 1
+        search.root.virtual += 1
+        search.backpropagate(child, q, dead=False)
+    assert child.visits == 3 and child.best == 0.9 and search.root.best == 0.9
+    explore = 2 * 0.5 * math.sqrt(2 * math.log(3) / 3)
+    assert math.isclose(child.uct(3, 0.5, "max"), 0.9 + explore)
+    assert math.isclose(child.uct(3, 0.5, "mean"), 0.4 + explore)
+
+
 def test_mcts_solves_fourcorners_and_reports_sketch():
     domain, config, sk = setup()
     search = PBRSket(SerialLeaves(TASK.env, {}, config, domain=domain), sk)
