@@ -74,6 +74,10 @@ class SearchConfig:
     """ACTION-NOOP (an extension): prune a candidate whose newly enumerated action leaves
     the world and the reward as they were, e.g. ``pickUp(key)`` facing no key or ``move()``
     into a wall (needs the domain's exact state key, :meth:`Domain.cycle_keys`)."""
+    noop_keeps_merges: bool = True
+    """ACTION-NOOP spares an action that IF-MERGE may merge into the statements after its
+    pending conditional (see :meth:`~pbrlang.synth.rules.Reducer.action`); off prunes it
+    too, as before 2026-12-16 (the MiniGrid task files: their key step was faster so)."""
     skip_cycles: bool = True
     """Skip the rounds of a loop that has come back to an earlier state (exact: see
     :class:`~pbrlang.synth.rules.CycleWatch`); off runs every iteration."""
@@ -227,7 +231,7 @@ class PBRProg:
     def reduce(self, program: Program, seed_index: int) -> Reduced:
         world, b = self._start(seed_index)
         red = reduce(program, world, self.skills, self.alpha, self.mask, b.horizon, b.fuel, self.cycles,
-                     self.noop_state)
+                     self.noop_state, self.config.noop_keeps_merges)
         self.stats.steps += red.steps
         if (self.config.close_solved and red.partial and red.reward >= self.config.threshold - 1e-9
                 and not self._fresh(red.program, red.hole)):

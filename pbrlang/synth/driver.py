@@ -142,6 +142,7 @@ def configure(task: Task, domain: Domain, seed: int) -> SearchConfig:
         penalty=task.nontermination_penalty,
         budget=Budget(horizon=task.horizon),
         eval_scope=task.eval_scope,
+        noop_keeps_merges=task.noop_keeps_merges,
     )
 
 

@@ -236,12 +236,14 @@ class Reducer:
         next_hole: int = 0,
         cycles=None,
         noop_state: Callable | None = None,
+        keep_merges: bool = True,
     ):
         self.world = world
         self.cycles = cycles
         self.noop_state = noop_state
         self.undo = None
         """(state key, reward) before the action just run, when the next one is fresh."""
+        self.keep_merges = keep_merges
         self.merge_points: list[tuple] = []
         """For each pending conditional being run, innermost last: the statements after
         it (its S2), where IF-MERGE may merge the last action of its body."""
@@ -415,7 +417,7 @@ class Reducer:
             if sig != OK:
                 return sig, i
             return OK, i + 1
-        if self.noop_state is None:
+        if self.noop_state is None or not self.keep_merges:
             then, sig = self.seq(s.then)
         else:
             self.merge_points.append(rest)
@@ -472,15 +474,17 @@ class Reduced:
         return self.hole is not None
 
 
-def reduce(program: Program, world, skills, alpha, mask, horizon, fuel, cycles=None, noop_state=None) -> Reduced:
+def reduce(program: Program, world, skills, alpha, mask, horizon, fuel, cycles=None, noop_state=None,
+           keep_merges: bool = True) -> Reduced:
     """REDUCE(sigma, epsilon): execute ``program`` from ``world``, applying the rules.
 
     ``cycles`` is the domain's :meth:`~pbrlang.domains.base.Domain.cycle_keys`: with
     them, a loop that returns to an earlier state skips ahead (:class:`CycleWatch`).
     ``noop_state`` (an exact state key, e.g. ``cycles[1]``) prunes enumerated actions
-    that do nothing (see :meth:`Reducer.action`).
+    that do nothing (see :meth:`Reducer.action`), except, with ``keep_merges``, one that
+    IF-MERGE may merge.
     """
-    r = Reducer(world, skills, alpha, mask, horizon, fuel, program.next_hole, cycles, noop_state)
+    r = Reducer(world, skills, alpha, mask, horizon, fuel, program.next_hole, cycles, noop_state, keep_merges)
     body, sig = r.seq(program.body)
     if sig == PRUNE:
         return Reduced(None, None, None, r.reward, r.steps, world)

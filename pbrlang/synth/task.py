@@ -99,6 +99,8 @@ class Task:
     widening: float = 0.0
     """PBR_Sket's progressive widening exponent: a sketch node with N visits has at
     most ceil(N ** widening) children; 0: all children first, as in §4.2."""
+    noop_keeps_merges: bool = True
+    """ACTION-NOOP spares a fresh action that IF-MERGE may merge (docs/synthesis.md)."""
     mcts_backup: str = "mean"
     """PBR_Sket's R_u in UCT: ``mean`` of the q backed up through a node (§4.2) or
     their ``max`` (an extension, for sparse rewards)."""
@@ -192,6 +194,7 @@ _TYPES: dict[str, tuple[type, ...]] = {
     "leading_hole": (bool,),
     "widening": (int, float),
     "mcts_backup": (str,),
+    "noop_keeps_merges": (bool,),
 }
 
 

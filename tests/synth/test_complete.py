@@ -90,6 +90,8 @@ def test_action_noop_keeps_an_action_if_merge_may_merge():
     kept = s.reduce(program("move"), 0)
     assert kept.program is not None and kept.hole == 4
     assert s.reduce(program("turnRight"), 0).program is None  # no merge point: ACTION-NOOP prunes
+    _, strict = search(fourcorners(noop_keeps_merges=False))  # the task key that turns it off
+    assert strict.reduce(program("move"), 0).program is None
 
 
 def test_close_solved_ends_a_program_at_a_hole_reached_after_its_seed_is_solved():
