@@ -71,7 +71,7 @@ class Node:
         )
         self.visits = 0
         self.total = 0.0
-        self.best = 0.0
+        self.best = -math.inf
         """The best q of a simulation through this node (R_u with ``backup = "max"``)."""
         self.virtual = 0
         self.dead = False
@@ -81,7 +81,10 @@ class Node:
         n = self.visits + self.virtual
         if n == 0:
             return math.inf
-        r = self.total / n if backup == "mean" else self.best  # a virtual visit counts as reward 0
+        if backup == "mean":
+            r = self.total / n  # a virtual visit counts as reward 0
+        else:
+            r = self.best if self.visits else 0.0  # so does a node with only virtual visits
         return r + 2 * cp * math.sqrt(2 * math.log(max(parent_visits, 1)) / n)
 
     def size(self) -> int:

@@ -45,6 +45,12 @@ def test_max_backup_keeps_the_best_q_of_a_subtree():
     explore = 2 * 0.5 * math.sqrt(2 * math.log(3) / 3)
     assert math.isclose(child.uct(3, 0.5, "max"), 0.9 + explore)
     assert math.isclose(child.uct(3, 0.5, "mean"), 0.4 + explore)
+    low = Node(expand(ROOT, None), search.root, search.config)  # q below 0 (penalties) stays below 0
+    low.virtual += 1
+    search.root.virtual += 1
+    assert math.isclose(low.uct(3, 0.5, "max"), 2 * 0.5 * math.sqrt(2 * math.log(3)))  # pending only: 0
+    search.backpropagate(low, -0.3, dead=False)
+    assert low.best == -0.3 and math.isclose(low.uct(3, 0.5, "max"), -0.3 + 2 * 0.5 * math.sqrt(2 * math.log(3)))
 
 
 def test_mcts_solves_fourcorners_and_reports_sketch():
