@@ -116,6 +116,9 @@ def test_a_copy_steps_exactly_like_a_deep_copy_and_leaves_the_original_alone(tas
                 action = 2
             r_fast, r_slow = fast.step(action), slow.step(action)
             assert r_fast == r_slow and fast.snapshot() == slow.snapshot()
+            # the cells copied and keyed are exactly those holding a mutable object now
+            assert fast.movable == tuple(i for i, o in enumerate(slow.env.grid.grid)
+                                         if o is not None and o.type in ("door", "key", "ball", "box"))
             if fast.done:
                 break
         assert start.snapshot() == before

@@ -18,7 +18,6 @@ own time-discounted reward is kept as ``world.raw_reward``.
 
 from __future__ import annotations
 
-import copy
 from typing import Any, Callable
 
 from pbrlang.domains.base import BadEnvArg, Domain, PredicateSig, Signature, SkillSig
@@ -58,13 +57,24 @@ _FACE_SUBGOALS = {"door": "lockedDoor"}
 """Subgoals met by an action that leaves the agent facing such an object."""
 _MUTABLE = frozenset({"door", "key", "ball", "box"})
 """Object types that ``step`` mutates (a door's state, a carried object's position)."""
+_GRID_ACTIONS = frozenset({PICKUP, DROP, TOGGLE})
+"""The actions that may change the grid (the cell in front: a pick-up, a drop, a box
+toggled open)."""
+
+
+def _shallow(obj):
+    """``copy.copy`` for MiniGrid's plain objects (envs, grids, world objects), without
+    its ``__reduce_ex__`` round trip: a third of the time of copying a world."""
+    new = object.__new__(obj.__class__)
+    new.__dict__.update(obj.__dict__)
+    return new
 
 
 def _copy_object(obj, copies: dict):
     """A copy of a mutable object, one per original (``copies`` maps ids)."""
     new = copies.get(id(obj))
     if new is None:
-        new = copies[id(obj)] = copy.copy(obj)
+        new = copies[id(obj)] = _shallow(obj)
         if getattr(obj, "contains", None) is not None:
             new.contains = _copy_object(obj.contains, copies)
     return new
@@ -73,7 +83,7 @@ def _copy_object(obj, copies: dict):
 class MiniGridWorld:
     """One episode: MiniGrid's environment plus the episode's bookkeeping."""
 
-    __slots__ = ("env", "done", "success", "raw_reward", "subgoal")
+    __slots__ = ("env", "done", "success", "raw_reward", "subgoal", "movable", "held")
 
     def __init__(self, env, subgoal: str | None = None):
         self.env = env
@@ -84,6 +94,15 @@ class MiniGridWorld:
         """None: MiniGrid's own task; ``"key"``: done on picking up a key; ``"open"``:
         done on opening a closed door; ``"unlock"``: done on opening a locked door (the
         curriculum's intermediate tasks)."""
+        self.movable = tuple(i for i, obj in enumerate(env.grid.grid) if obj is not None and obj.type in _MUTABLE)
+        """The grid cells that hold a mutable object, in order.  Only ``pickUp``, ``put``
+        and ``toggle`` change them, and only in front of the agent (``step`` keeps this
+        up to date), so a copy and the state key need not scan the whole grid."""
+        self.held = ("carrying",) + tuple(
+            name for name, value in vars(env).items()
+            if name != "carrying" and getattr(value, "type", None) in _MUTABLE)
+        """The env's attributes that may hold a mutable object: the carried one, and
+        task fields such as UnlockPickup's box."""
 
     def copy(self) -> "MiniGridWorld":
         """An independent episode state.  Only what ``step`` can change is copied: the
@@ -91,19 +110,20 @@ class MiniGridWorld:
         pick-ups and drops mutate (doors, keys, balls, boxes).  Walls, goals, lava,
         the spaces and the RNG (which ``step`` never uses) are shared."""
         env = self.env
-        new_env = copy.copy(env)
+        new_env = _shallow(env)
         copies: dict[int, Any] = {}
         cells = env.grid.grid[:]
-        for i, obj in enumerate(cells):
-            if obj is not None and obj.type in _MUTABLE:
-                cells[i] = _copy_object(obj, copies)
-        grid = copy.copy(env.grid)
+        for i in self.movable:
+            cells[i] = _copy_object(cells[i], copies)
+        grid = _shallow(env.grid)
         grid.grid = cells
         new_env.grid = grid
-        for name, value in vars(env).items():  # the carried object, UnlockPickup's box, ...
-            if getattr(value, "type", None) in _MUTABLE:
+        for name in self.held:
+            value = getattr(env, name)
+            if value is not None:
                 setattr(new_env, name, _copy_object(value, copies))
-        new = MiniGridWorld(new_env, self.subgoal)
+        new = object.__new__(MiniGridWorld)
+        new.env, new.subgoal, new.movable, new.held = new_env, self.subgoal, self.movable, self.held
         new.done, new.success, new.raw_reward = self.done, self.success, self.raw_reward
         return new
 
@@ -114,6 +134,8 @@ class MiniGridWorld:
             front = self.cell("front")
             shut = front if _is(front, _DOOR_SUBGOALS[self.subgoal]) else None
         _, reward, terminated, truncated, _ = env.step(action)
+        if action in _GRID_ACTIONS:
+            self._track_front()
         if self.subgoal is None:
             event = terminated and reward > 0  # MiniGrid's own success
         else:
@@ -132,6 +154,16 @@ class MiniGridWorld:
         # ends the run there as a budget stop, so only termination sets done.
         self.done = bool(terminated)
         return gained
+
+    def _track_front(self) -> None:
+        """Keep ``movable`` right after an action that may have changed the cell in front."""
+        env = self.env
+        x, y = env.agent_pos
+        dx, dy = _STEPS[env.agent_dir]
+        i = (y + dy) * env.grid.width + x + dx
+        obj = env.grid.grid[i]
+        if (obj is not None and obj.type in _MUTABLE) != (i in self.movable):
+            self.movable = tuple(sorted(set(self.movable) ^ {i}))
 
     def cell(self, offset: str):
         """The object in front of (``front``), left of or right of the agent, or None."""
@@ -220,13 +252,15 @@ def _state(world: MiniGridWorld) -> tuple:
     """The snapshot without MiniGrid's step counter.  The counter only discounts the raw
     reward of a later success, and a loop that comes back to a state with no reward in
     between repeats to the horizon without one: so cycle detection may ignore it (with
-    it, no MiniGrid loop would ever be seen to cycle)."""
+    it, no MiniGrid loop would ever be seen to cycle).  Of the grid it keeps the cells
+    that can change (``MiniGridWorld.movable``): the rest is the seed's and fixed."""
     env = world.env
     carrying = env.carrying
+    cells = env.grid.grid
     return (
         tuple(env.agent_pos), env.agent_dir,
         None if carrying is None else (carrying.type, carrying.color),
-        env.grid.encode().tobytes(), world.done, world.success,
+        tuple((i, cells[i].encode()) for i in world.movable), world.done, world.success,
     )
 
 
@@ -521,3 +555,4 @@ class FindObject(MiniGridTask):
                 self.mission = "get to the green goal square"
 
         return Env()
+
