@@ -1,8 +1,8 @@
 """Local process pools behind the evaluator and leaf-search interfaces.
 
 :class:`PoolEvaluator` evaluates a program over seeds in chunks on worker
-processes; :class:`PoolLeaves` keeps each leaf sketch's search alive in one
-worker, so MCTS can resume it there.  Workers rebuild the domain from its id and
+processes; :class:`PoolLeaves` keeps leaf sketches' searches alive in workers,
+so MCTS can resume them there.  Workers rebuild the domain from its id and
 env args, so nothing but plain data crosses process boundaries, and a cluster
 backend can implement the same two interfaces.  Results are per seed and per
 leaf exactly what the serial classes give.
@@ -87,30 +87,41 @@ def evaluator(workers: int):
 
 
 def _leaf_worker(conn, env: str, env_args: dict, config, low: str) -> None:
-    from pbrlang.synth.leaves import simulate_leaf
+    from pbrlang.synth.leaves import LeafWorker
 
     _ignore_interrupts()
-    domain = make(env, **env_args)
-    searches: dict = {}
+    leaves = LeafWorker(make(env, **env_args), config, low)
     while True:
+        while not conn.poll() and leaves.think_ahead(conn.poll):
+            pass  # waiting: run leaves ahead, or copy other workers' leaves
         msg = conn.recv()
         if msg is None:
             break
-        leaf, candidates = msg
-        conn.send(simulate_leaf(searches, domain, config, low, leaf, candidates))
+        kind, leaf, candidates, k = msg
+        if kind == "note":
+            leaves.note(leaf, candidates, k)
+        else:
+            conn.send((leaves.request(leaf, candidates, k), leaves.progress()))
     conn.close()
 
 
 class PoolLeaves:
-    """Leaf searches spread over worker processes; a leaf always goes to the same worker."""
+    """Leaf searches spread over worker processes (:class:`~pbrlang.synth.leaves.LeafWorker`).
+
+    Every worker hears of every simulation asked for, and copies the most-asked leaves
+    while it waits; a request goes to the worker with the fewest simulations left to
+    run for it (this round's other requests counted), so the hot leaves of PBR_Sket's
+    tree end up shared by all workers instead of queued on one.
+    """
 
     def __init__(self, env: str, env_args: dict, config, low: str, workers: int):
         self.args = (env, env_args, config, low)
         self.workers = max(1, workers)
         self.conns: list = []
         self.procs: list = []
-        self.home: dict[tuple, int] = {}
-        self.load: list[int] = []
+        self.asked: dict[tuple, int] = {}
+        self.progress: list[dict[tuple, int]] = []
+        """Simulations each worker has finished per leaf, as of its last reply."""
 
     def _start(self) -> None:
         for _ in range(self.workers):
@@ -120,22 +131,27 @@ class PoolLeaves:
             child.close()
             self.conns.append(parent)
             self.procs.append(p)
-            self.load.append(0)
+            self.progress.append({})
 
     def simulate(self, requests: list[tuple[tuple, int]]) -> list:
         if not self.conns:
             self._start()
-        # New leaves go to the least-loaded worker; a round's leaves are sent before any reply
-        # is read, so different workers run them at the same time.
+        # A round's requests are all sent before any reply is read, so different workers
+        # run them at the same time.
+        load = [0] * self.workers
         sent: list[int] = []
         for leaf, n in requests:
-            w = self.home.get(leaf)
-            if w is None:
-                w = self.home[leaf] = min(range(self.workers), key=lambda i: (self.load[i], i))
-                self.load[w] += 1
-            self.conns[w].send((leaf, n))
+            k = self.asked[leaf] = self.asked.get(leaf, 0) + 1
+            w = min(range(self.workers), key=lambda i: (load[i] + max(0, k - self.progress[i].get(leaf, 0)), i))
+            load[w] += max(1, k - self.progress[w].get(leaf, 0))
+            for i, conn in enumerate(self.conns):
+                conn.send(("request" if i == w else "note", leaf, n, k))
             sent.append(w)
-        return [self.conns[w].recv() for w in sent]
+        reports = []
+        for w in sent:
+            report, self.progress[w] = self.conns[w].recv()
+            reports.append(report)
+        return reports
 
     def close(self) -> None:
         for c in self.conns:

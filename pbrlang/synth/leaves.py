@@ -3,7 +3,7 @@
 PBR_Sket measures a leaf sketch by ``q = PBR_Prog(e, leaf, Q, xi)`` and, when it
 samples the leaf again, resumes the leaf's own queue Q (§4.2).  A
 :class:`LeafSearches` owns those searches: :class:`SerialLeaves` in this process,
-:class:`~pbrlang.synth.parallel.PoolLeaves` spread over worker processes.  Each
+:class:`~pbrlang.parallel.PoolLeaves` spread over worker processes.  Each
 search is deterministic for its candidate budgets, so both give the same results.
 """
 
@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Callable, Protocol
 
 from pbrlang.domains.base import Domain, make
 from pbrlang.synth.complete import PBRProg, SearchConfig, SearchStats
@@ -85,9 +85,96 @@ def simulate_leaf(searches: dict, domain: Domain, config: SearchConfig, low: str
     if search is None:
         search = searches[leaf] = leaf_search(domain, leaf, config, low)
     result = search.run(max_candidates=candidates)
-    quality = leaf_quality(search, result)
-    return LeafReport(leaf, quality, result.status, result.program, tuple(search.seeds), dataclasses.replace(result.stats),
-                      result.seeds_solved)
+    return _report(leaf, search, result)
+
+
+def _report(leaf: tuple, search, result) -> LeafReport:
+    return LeafReport(leaf, leaf_quality(search, result), result.status, result.program, tuple(search.seeds),
+                      dataclasses.replace(result.stats), result.seeds_solved)
+
+
+class LeafWorker:
+    """One worker's leaf searches, which it runs ahead and copies while it waits.
+
+    A round of PBR_Sket waits for its slowest leaf, and a leaf's search lived in one
+    worker, so a worker often had nothing to do (MiniGrid's key step, 2 workers: 1.08
+    cores busy, and 60 of 105 rounds sent both leaves to the same worker).  So a worker
+    hears of every simulation the tree asks for (:meth:`note`), and while it waits it
+    runs, most-asked leaf first, each leaf up to one simulation past the tree's count:
+    ahead on its own leaves, and as a copy of another worker's leaf, replayed from the
+    start (a search is deterministic for its candidate budgets, so the copy is the same
+    search).  The pool then sends a request to whichever worker is furthest along.
+
+    Work done while waiting stops between two queue entries when a message arrives, and
+    resumes later with the rest of its candidate budget: that is exactly the run that
+    was not stopped, so every report is the one :func:`simulate_leaf` gives.
+    """
+
+    def __init__(self, domain: Domain, config: SearchConfig, low: str):
+        self.domain, self.config, self.low = domain, config, low
+        self.searches: dict[tuple, object] = {}
+        self.done: dict[tuple, int] = {}
+        """Simulations this worker's search of the leaf has finished."""
+        self.reports: dict[tuple, dict[int, LeafReport]] = {}
+        """Reports of finished simulations the tree has not asked for yet, by number."""
+        self.asked: dict[tuple, tuple[int, int]] = {}
+        """(simulations the tree has asked for, candidates per simulation), per leaf."""
+        self.partial: dict[tuple, int] = {}
+        """The candidate count a simulation stopped by a message ends at."""
+        self.finished: set[tuple] = set()
+        """Leaves whose search is solved or exhausted."""
+
+    def note(self, leaf: tuple, candidates: int, k: int) -> None:
+        """The tree has asked for the leaf's ``k``-th simulation (of ``candidates``)."""
+        if k > self.asked.get(leaf, (0, 0))[0]:
+            self.asked[leaf] = (k, candidates)
+        reports = self.reports.get(leaf)
+        if reports:
+            for i in [i for i in reports if i <= k]:
+                del reports[i]
+
+    def request(self, leaf: tuple, candidates: int, k: int) -> LeafReport:
+        """The report of the leaf's ``k``-th simulation of ``candidates`` candidates."""
+        report = self.reports.get(leaf, {}).get(k)
+        if report is None and self.done.get(leaf, 0) >= k:
+            raise RuntimeError(f"simulation {k} of a leaf was asked for after a later one")
+        while report is None:
+            report = self._simulate(leaf, candidates)
+            if self.done[leaf] != k:
+                report = None
+        self.note(leaf, candidates, k)
+        return report
+
+    def progress(self) -> dict[tuple, int]:
+        return dict(self.done)
+
+    def think_ahead(self, should_stop: Callable[[], bool]) -> bool:
+        """Run one simulation while waiting (until ``should_stop``); False when none is left."""
+        todo = [leaf for leaf, (k, _) in self.asked.items()
+                if leaf not in self.finished and self.done.get(leaf, 0) <= k]
+        if not todo:
+            return False
+        leaf = max(todo, key=lambda x: (self.asked[x][0], -self.done.get(x, 0)))
+        self._simulate(leaf, self.asked[leaf][1], should_stop)
+        return True
+
+    def _simulate(self, leaf: tuple, candidates: int, should_stop: Callable[[], bool] | None = None) -> LeafReport | None:
+        """The search's next simulation (None if ``should_stop`` stopped it first)."""
+        search = self.searches.get(leaf)
+        if search is None:
+            search = self.searches[leaf] = leaf_search(self.domain, leaf, self.config, self.low)
+            self.done[leaf] = 0
+        end = self.partial.pop(leaf, search.stats.candidates + candidates)
+        result = search.run(max_candidates=end - search.stats.candidates, should_stop=should_stop)
+        if result.status == "interrupted":
+            self.partial[leaf] = end
+            return None
+        self.done[leaf] += 1
+        report = _report(leaf, search, result)
+        self.reports.setdefault(leaf, {})[self.done[leaf]] = report
+        if result.status != "budget":
+            self.finished.add(leaf)
+        return report
 
 
 class SerialLeaves:

@@ -1,11 +1,12 @@
 """PBR_Sket (MCTS over loop sketches): UCT, resumed leaf searches, determinism, pools."""
 
+import itertools
 import math
 
 from pbrlang.domains.base import make
 from pbrlang.parallel import PoolLeaves
 from pbrlang.synth import driver
-from pbrlang.synth.leaves import SerialLeaves
+from pbrlang.synth.leaves import LeafWorker, SerialLeaves
 from pbrlang.synth.mcts import Node, PBRSket
 from pbrlang.synth.sketch import ROOT, expand, nearest_leaf
 from pbrlang.synth.task import Task
@@ -99,6 +100,35 @@ def test_pool_leaves_match_serial():
         (r.quality, r.status, r.program, r.stats.candidates) for r in serial
     ]
     assert again[0].stats.candidates > got[0].stats.candidates
+
+
+def test_leaf_worker_reports_are_the_serial_ones_however_often_it_is_stopped():
+    """Simulations run ahead (or as a copy of another worker's leaf), stopped between
+    queue entries after 1, 2, 3, ... checks and resumed, give exactly the reports of
+    simulations run when asked for."""
+    domain, config, _ = setup()
+    leaves = [nearest_leaf(expand(ROOT, c)) for c in ((0, True), (0, False))]  # neither solves soon
+    asks = [leaves[0], leaves[1], leaves[0], leaves[0], leaves[1], leaves[0]]
+    serial = SerialLeaves(TASK.env, {}, config, domain=domain)
+    want = [serial.simulate([(x, 60)])[0] for x in asks]
+    worker = LeafWorker(domain, config, "prog")
+    got, stopped, count = [], 0, {}
+    for k, leaf in enumerate(asks):
+        count[leaf] = count.get(leaf, 0) + 1
+        for n in (k + 1, 3 * k + 2):  # a message comes after n checks between queue entries
+            calls = itertools.count(1)
+            worker.think_ahead(lambda: next(calls) >= n)
+            stopped += bool(worker.partial)
+        got.append(worker.request(leaf, 60, count[leaf]))  # finishes a stopped simulation, or runs it
+    assert stopped
+    worker.note(leaves[1], 60, 4)  # another worker served simulations 3 and 4 of leaves[1]
+    while worker.think_ahead(lambda: False):
+        pass
+    assert worker.done == {leaves[0]: 5, leaves[1]: 5}  # one past the tree on each
+    got.append(worker.request(leaves[1], 60, 5))  # a copy, replayed
+    want += [serial.simulate([(leaves[1], 60)])[0] for _ in range(3)][-1:]
+    assert [(r.leaf, r.quality, r.status, r.program, r.stats.candidates) for r in got] == [
+        (r.leaf, r.quality, r.status, r.program, r.stats.candidates) for r in want]
 
 
 def test_pool_workers_use_the_env_args_the_domain_was_made_with():
