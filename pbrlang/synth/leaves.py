@@ -171,7 +171,8 @@ class LeafWorker:
             return None
         self.done[leaf] += 1
         report = _report(leaf, search, result)
-        self.reports.setdefault(leaf, {})[self.done[leaf]] = report
+        if self.done[leaf] > self.asked.get(leaf, (0, 0))[0]:  # a replayed one is never asked for
+            self.reports.setdefault(leaf, {})[self.done[leaf]] = report
         if result.status != "budget":
             self.finished.add(leaf)
         return report

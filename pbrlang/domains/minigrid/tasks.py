@@ -555,4 +555,3 @@ class FindObject(MiniGridTask):
                 self.mission = "get to the green goal square"
 
         return Env()
-
