@@ -63,5 +63,7 @@ for _id, _cls, _summary in (
     ("minigrid-lockedroom-key", "LockedRoomGetKey", "MiniGrid LockedRoom until the key is picked up (curriculum step)"),
     ("minigrid-lockedroom-unlock", "LockedRoomUnlock", "MiniGrid LockedRoom until the locked door is open (curriculum step)"),
     ("minigrid-unlockpickup", "UnlockPickup", "MiniGrid UnlockPickup: unlock the door, pick up the box"),
+    ("minigrid-unlockpickup-drop", "UnlockPickupDrop", "MiniGrid UnlockPickup from the unlocked door, key in hand, until the key is put down, facing the door (curriculum step)"),
+    ("minigrid-unlockpickup-enter", "UnlockPickupEnter", "MiniGrid UnlockPickup from the unlocked door, key in hand, until the agent is in the box room, key put down and door shut (curriculum step)"),
 ):
     register(_id, f"{_MG}:{_cls}", summary=_summary)

@@ -11,7 +11,8 @@ from tests.cli.test_cli import assert_clean_error, pbr
 
 IDS = ["minigrid-findobject", "minigrid-crossing", "minigrid-lavacrossing", "minigrid-multiroom-open",
        "minigrid-multiroom", "minigrid-lockedroom", "minigrid-doorkey", "minigrid-unlockpickup",
-       "minigrid-doorkey-key", "minigrid-doorkey-door", "minigrid-doorkey-unlock", "minigrid-lockedroom-key", "minigrid-lockedroom-unlock"]
+       "minigrid-doorkey-key", "minigrid-doorkey-door", "minigrid-doorkey-unlock", "minigrid-lockedroom-key", "minigrid-lockedroom-unlock",
+       "minigrid-unlockpickup-drop", "minigrid-unlockpickup-enter"]
 
 
 def place(world, pos, direction):
@@ -253,6 +254,36 @@ def test_subgoal_tasks_end_on_picking_up_the_key_or_opening_the_locked_door():
     assert door_task.skill("turnRight")(w) == 0.0 and not w.success  # facing west
     place(w, (dx - 1, dy), 1)
     assert door_task.skill("turnLeft")(w) == 1.0 and w.success and not w.done  # facing it (east)
+
+
+def _act(task, world, names):
+    return [task.skill(n)(world, "key") if n == "put" else task.skill(n)(world) for n in names]
+
+
+def test_the_unlockpickup_steps_start_at_the_unlocked_door_and_end_with_free_hands():
+    drop = make("minigrid-unlockpickup-drop")
+    w = drop.reset(0)
+    assert w.env.carrying.type == "key" and not any(o is not None and o.type == "key" for o in w.env.grid.grid)
+    assert drop.predicate("present")(w, "door") and drop.predicate("frontIsClear")(w)  # open, not locked
+    assert _act(drop, w, ["turnLeft", "turnLeft", "put", "turnLeft"]) == [0.0] * 4  # hands free, facing away
+    assert _act(drop, w, ["turnLeft"]) == [1.0] and w.success and not w.done
+    enter = make("minigrid-unlockpickup-enter")
+    seed = next(s for s in range(50) if find(enter.reset(s), "box")[0] > enter.reset(s).env.door_pos[0] + 2)
+    w = enter.reset(seed)
+    walk = ["turnLeft", "turnLeft", "put", "turnLeft", "turnLeft", "move", "move", "turnLeft", "turnLeft"]
+    assert _act(enter, w, walk) == [0.0] * 9
+    shut = w.copy()
+    assert _act(enter, shut, ["toggle"]) == [1.0] and not shut.done  # past the door, shut, hands free
+    held = enter.reset(seed)
+    assert _act(enter, held, walk[5:] + ["toggle"]) == [0.0] * 5  # shut in, but the key still in hand
+    boxed = next(s for s in range(200) if find(enter.reset(s), "box") == (enter.reset(s).env.door_pos[0] + 1,
+                                                                          enter.reset(s).env.door_pos[1]))
+    w = enter.reset(boxed)  # the box right behind the door: picking it up ends UnlockPickup, and counts
+    assert _act(enter, w, walk[:6]) == [0.0] * 6 and enter.skill("pickUp")(w, "box") == 1.0 and w.done
+    w = enter.reset(boxed)
+    assert _act(enter, w, walk[:6] + ["toggle", "move", "turnLeft", "turnLeft"]) == [0.0] * 10
+    assert w.env.grid.get(*w.env.door_pos).is_open and w.env.agent_pos[0] == w.env.door_pos[0] + 1
+    assert enter.skill("toggle")(w) == 0.0  # shut in with free hands, but the box was toggled away
 
 
 def test_the_open_subgoal_ends_on_opening_a_closed_door():

@@ -92,8 +92,11 @@ class MiniGridWorld:
         self.raw_reward = 0.0
         self.subgoal = subgoal
         """None: MiniGrid's own task; ``"key"``: done on picking up a key; ``"open"``:
-        done on opening a closed door; ``"unlock"``: done on opening a locked door (the
-        curriculum's intermediate tasks)."""
+        done on opening a closed door; ``"unlock"``: done on opening a locked door;
+        ``"door"``: done on facing the locked door; ``"drop"``: done on facing
+        UnlockPickup's open door with free hands; ``"inside"``: done once the agent
+        stands past that door, the door shut and its hands free, or has picked up the
+        box (the curriculum's intermediate tasks)."""
         self.movable = tuple(i for i, obj in enumerate(env.grid.grid) if obj is not None and obj.type in _MUTABLE)
         """The grid cells that hold a mutable object, in order.  Only ``pickUp``, ``put``
         and ``toggle`` change them, and only in front of the agent (``step`` keeps this
@@ -144,7 +147,9 @@ class MiniGridWorld:
             # sees to it), as a procedure that a later task calls must return.
             event = (shut is not None and shut.is_open) or (
                 self.subgoal == "key" and action == PICKUP and _is(env.carrying, "key")) or (
-                self.subgoal in _FACE_SUBGOALS and _is(self.cell("front"), _FACE_SUBGOALS[self.subgoal]))
+                self.subgoal in _FACE_SUBGOALS and _is(self.cell("front"), _FACE_SUBGOALS[self.subgoal])) or (
+                self.subgoal == "inside" and (_shut_in(env) or (terminated and reward > 0))) or (
+                self.subgoal == "drop" and _dropped(env))
             reward = env._reward() if event and not self.success else 0.0
         self.raw_reward += float(reward)
         gained = 0.0
@@ -237,6 +242,23 @@ def _clear(obj) -> bool:
     if obj == "wall" or obj.type == "lava":
         return False
     return obj.can_overlap()
+
+
+def _dropped(env) -> bool:
+    """Hands free and facing UnlockPickup's open door (at ``env.door_pos``) from before it."""
+    x, y = env.door_pos
+    return (env.carrying is None and tuple(env.agent_pos) == (x - 1, y) and env.agent_dir == 0
+            and env.grid.get(x, y).is_open)
+
+
+def _shut_in(env) -> bool:
+    """The agent is past the door at ``env.door_pos`` (east of it), the door is shut, the
+    agent's hands are free and the box is still there (``toggle`` on a box destroys it):
+    UnlockPickup's box room, closed like DoorKey's key room."""
+    x, y = env.door_pos
+    box = env.obj
+    return (env.carrying is None and env.agent_pos[0] > x and not env.grid.get(x, y).is_open
+            and env.grid.get(*box.cur_pos) is box)
 
 
 def _no_observation():
@@ -529,6 +551,37 @@ class UnlockPickup(MiniGridTask):
                                   max_steps=max_steps or 8 * room_size**2)
 
         return Env()
+
+
+class UnlockPickupDrop(UnlockPickup):
+    """UnlockPickup from where the door has just been unlocked (the key in hand, facing
+    the open door from the cell before it, as ``toggle`` left the agent) up to facing
+    the door again with the key put down: the curriculum's key-dropping step (the box
+    can only be picked up with free hands)."""
+
+    SUBGOAL = "drop"
+
+    def prepare(self, env) -> None:
+        grid = env.grid
+        for i, obj in enumerate(grid.grid):
+            if obj is not None and obj.type == "key":
+                grid.grid[i], env.carrying = None, obj
+                obj.cur_pos = (-1, -1)  # as MiniGrid marks a carried object
+            elif obj is not None and obj.type == "door":
+                obj.is_locked, obj.is_open = False, True
+                env.door_pos = (i % grid.width, i // grid.width)
+        x, y = env.door_pos
+        env.agent_pos, env.agent_dir = (x - 1, y), 0  # facing the door (east)
+
+
+class UnlockPickupEnter(UnlockPickupDrop):
+    """UnlockPickup from the same start as the key-dropping step up to standing in the
+    box's room with the key put down and the door shut (or with the box, where it
+    stands right behind the door): the curriculum's room-entering step.  The box room
+    is then a closed room like the one DoorKey's key was found in; left open, the key
+    finder walks back out through the door."""
+
+    SUBGOAL = "inside"
 
 
 class FindObject(MiniGridTask):
