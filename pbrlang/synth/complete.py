@@ -193,8 +193,6 @@ class PBRProg:
         self.cycles = keys if config.skip_cycles else None
         self.noop_state = keys[1] if keys is not None and config.prune_noops else None
         self.mask = config.predicate_mask
-        self._returns = ("return", ()) in config.actions
-        """Whether a solved hole may close with ``return`` (the task offers it)."""
         self.seeds: list[int] = list(config.train_seeds)
         self.seed_domains: list[tuple[Domain, Budget]] = [(domain, self.budget)] * len(self.seeds)
         self.validation_domain = domain
@@ -237,18 +235,9 @@ class PBRProg:
         self.stats.steps += red.steps
         if (self.config.close_solved and red.partial and red.reward >= self.config.threshold - 1e-9
                 and not self._fresh(red.program, red.hole)):
-            closed = self.reduce(self._closed(red, Skip()), seed_index)
-            if self._returns and (closed.program is None or (
-                    not closed.partial and self._reward(closed) < self.config.threshold - 1e-9)):
-                # skip runs on and loses the seed (a loop that never ends after the event of
-                # a curriculum step): end the program where the seed was solved instead
-                return self.reduce(self._closed(red, Act("return", ())), seed_index)
-            return closed
+            closed = Program(replace_hole(red.program.body, red.hole, (Skip(),)), red.program.next_hole)
+            return self.reduce(closed, seed_index)
         return red
-
-    @staticmethod
-    def _closed(red: Reduced, stmt) -> Program:
-        return Program(replace_hole(red.program.body, red.hole, (stmt,)), red.program.next_hole)
 
     def plain(self, program: Program, seed_index: int, transparent: bool = False) -> Reduced:
         world, b = self._start(seed_index)

@@ -105,19 +105,6 @@ def test_close_solved_ends_a_program_at_a_hole_reached_after_its_seed_is_solved(
     assert s.reduce(driver.sketch_program(walk + " ??C1", domain), 0).partial
 
 
-def test_a_solved_hole_closes_with_return_where_skip_would_never_end():
-    domain, s = search(fourcorners())
-    s.config.threshold = 0.25  # the first corner marker
-    spin = ("while (frontIsClear()) { move(); } turnLeft(); while (frontIsClear()) { move(); } put(marker);"
-            " while (present(marker)) { turnLeft(); turnLeft(); turnLeft(); turnLeft(); ??C1 }")
-    closed = s.reduce(driver.sketch_program(spin, domain), 0)
-    assert not closed.partial and closed.reward == 0.25 and not (closed.status and closed.status.is_budget)
-    assert closed.program.body[-1].body[-1].name == "return"  # skip would turn on the spot forever
-    s._returns = False  # a task that does not offer return keeps skip, and its budget stop
-    kept = s.reduce(driver.sketch_program(spin, domain), 0)
-    assert kept.status.is_budget and not any(a.name == "return" for a in kept.program.body[-1].body)
-
-
 def test_validation_seeds_supply_counterexamples():
     task = Task(env="karel-stairclimber", sketch="??C1", name="s", validation_seeds=5)
     domain, s = search(task)
