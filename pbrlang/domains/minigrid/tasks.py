@@ -148,8 +148,7 @@ class MiniGridWorld:
             event = (shut is not None and shut.is_open) or (
                 self.subgoal == "key" and action == PICKUP and _is(env.carrying, "key")) or (
                 self.subgoal in _FACE_SUBGOALS and _is(self.cell("front"), _FACE_SUBGOALS[self.subgoal])) or (
-                self.subgoal == "inside" and (_shut_in(env) or (terminated and reward > 0))) or (
-                self.subgoal == "drop" and _dropped(env))
+                self.subgoal in _STATE_SUBGOALS and _STATE_SUBGOALS[self.subgoal](env))
             reward = env._reward() if event and not self.success else 0.0
         self.raw_reward += float(reward)
         gained = 0.0
@@ -252,13 +251,27 @@ def _dropped(env) -> bool:
 
 
 def _shut_in(env) -> bool:
-    """The agent is past the door at ``env.door_pos`` (east of it), the door is shut, the
-    agent's hands are free and the box is still there (``toggle`` on a box destroys it):
-    UnlockPickup's box room, closed like DoorKey's key room."""
-    x, y = env.door_pos
+    """The box picked up (it can stand right behind the door), or: the agent past the
+    door at ``env.door_pos`` (east of it), the door shut, the hands free and the box
+    still there (``toggle`` on a box destroys it): UnlockPickup's box room, closed like
+    DoorKey's key room."""
     box = env.obj
+    if env.carrying is box:
+        return True
+    x, y = env.door_pos
     return (env.carrying is None and env.agent_pos[0] > x and not env.grid.get(x, y).is_open
             and env.grid.get(*box.cur_pos) is box)
+
+
+_STATE_SUBGOALS = {"drop": _dropped, "inside": _shut_in}
+"""Subgoals met once the environment passes a test (checked after every action)."""
+
+
+def _carry(env, i: int) -> None:
+    """Put the object in grid cell ``i`` into the agent's hand (a step's prepared start)."""
+    obj = env.grid.grid[i]
+    env.grid.grid[i], env.carrying = None, obj
+    obj.cur_pos = (-1, -1)  # as MiniGrid marks a carried object
 
 
 def _no_observation():
@@ -510,8 +523,7 @@ class DoorKeyFaceDoor(DoorKey):
     def prepare(self, env) -> None:
         for i, obj in enumerate(env.grid.grid):
             if obj is not None and obj.type == "key":
-                env.grid.grid[i], env.carrying = None, obj
-                obj.cur_pos = (-1, -1)  # as MiniGrid marks a carried object
+                _carry(env, i)
 
 
 class DoorKeyUnlock(DoorKey):
@@ -565,8 +577,7 @@ class UnlockPickupDrop(UnlockPickup):
         grid = env.grid
         for i, obj in enumerate(grid.grid):
             if obj is not None and obj.type == "key":
-                grid.grid[i], env.carrying = None, obj
-                obj.cur_pos = (-1, -1)  # as MiniGrid marks a carried object
+                _carry(env, i)
             elif obj is not None and obj.type == "door":
                 obj.is_locked, obj.is_open = False, True
                 env.door_pos = (i % grid.width, i // grid.width)
