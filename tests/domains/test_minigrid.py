@@ -12,7 +12,9 @@ from tests.cli.test_cli import assert_clean_error, pbr
 IDS = ["minigrid-findobject", "minigrid-crossing", "minigrid-lavacrossing", "minigrid-multiroom-open",
        "minigrid-multiroom", "minigrid-lockedroom", "minigrid-doorkey", "minigrid-unlockpickup",
        "minigrid-doorkey-key", "minigrid-doorkey-door", "minigrid-doorkey-unlock", "minigrid-lockedroom-key", "minigrid-lockedroom-unlock",
-       "minigrid-unlockpickup-drop", "minigrid-unlockpickup-enter"]
+       "minigrid-unlockpickup-drop", "minigrid-unlockpickup-enter", "minigrid-lockedroom-look", "minigrid-lockedroom-back",
+       "minigrid-lockedroom-visit", "minigrid-lockedroom-corner", "minigrid-lockedroom-start", "minigrid-lockedroom-next",
+       "minigrid-lockedroom-door"]
 
 
 def place(world, pos, direction):
@@ -309,7 +311,71 @@ def test_the_multiroom_programs_in_the_docs_still_solve_it():
     docs = Path(__file__).parents[2] / "docs" / "benchmarks"
     for prog, env in (("minigrid-hand/multiroom_door.pbr", "minigrid-multiroom-door"),
                       ("minigrid-hand/multiroom.pbr", "minigrid-multiroom"),
-                      ("minigrid-seeds15/multiroom.pbr", "minigrid-multiroom")):
+                      ("minigrid-seeds15/multiroom.pbr", "minigrid-multiroom"),
+                      ("minigrid-hand/lockedroom_key.pbr", "minigrid-lockedroom-key")):
         r = pbr("run", docs / prog, "--env", env, "--seeds", "100", "--json", "--no-episodes")
         assert r.returncode == 0, r.stderr
         assert json.loads(r.stdout)["mean_reward"] == 1.0
+
+
+LOOK = """while (frontIsClear()) { if (leftIs(key)) { turnLeft(); } if (rightIs(key)) { turnRight(); } move(); }
+if (rightIs(key)) { turnRight(); }
+if (leftIs(key)) { turnLeft(); move(); }
+if (frontIsClear()) { move(); }
+pickUp(key);
+"""
+
+
+def _mean(tmp_path, source, env, seeds=200):
+    import json
+    prog = tmp_path / "p.pbr"
+    prog.write_text(source)
+    r = pbr("run", prog, "--env", env, "--seeds", str(seeds), "--json", "--no-episodes")
+    assert r.returncode == 0, r.stderr
+    return json.loads(r.stdout)["mean_reward"]
+
+
+def test_the_lockedroom_look_starts_at_an_open_door_and_ends_with_the_key_or_at_the_far_wall(tmp_path):
+    d = make("minigrid-lockedroom-look")
+    worlds = [d.reset(s) for s in range(40)]
+    for w in worlds:
+        assert d.predicate("present")(w, "door") and d.predicate("frontIsClear")(w)  # open, in front
+    assert 8 < sum(w.env.key_behind for w in worlds) < 32
+    assert _mean(tmp_path, LOOK, "minigrid-lockedroom-look") == 1.0
+    assert _mean(tmp_path, "while (frontIsClear()) { move(); }\n", "minigrid-lockedroom-look") < 0.7  # keys missed
+
+
+def test_a_lockedroom_visit_counts_only_after_the_room_was_looked_through_and_where_the_run_ends(tmp_path):
+    d = make("minigrid-lockedroom-visit")
+    seed = next(s for s in range(50) if not d.reset(s).env.key_behind and not d.predicate("present")(d.reset(s), "lockedDoor"))
+    w = d.reset(seed)
+    assert d.predicate("present")(w, "closedDoor")
+    # straight to the opposite door without looking: nothing
+    assert _act(d, w, ["turnLeft", "turnLeft", "move", "move"]) == [0.0] * 4
+    back = ("if (not frontIsClear()) {\n    if (present(lockedDoor)) { turnLeft(); turnLeft(); move(); move(); }\n"
+            "    else { turnLeft(); turnLeft(); while (leftIsClear()) { move(); } move(); move(); move(); }\n}\n")
+    assert _mean(tmp_path, "toggle();\n" + LOOK + back, "minigrid-lockedroom-visit") == 1.0
+    # the reward is where the run ends: stepping off the target gives it back
+    w = d.reset(seed)
+    far = [d.skill("toggle")(w)] + _act(d, w, ["move"] * 8) + _act(d, w, ["turnLeft", "turnLeft"] + ["move"] * 9)
+    assert sum(far) == 1.0 and w.success
+    assert _act(d, w, ["turnLeft"]) == [-1.0] and not w.success
+
+
+def test_the_lockedroom_sweep_steps_have_their_hand_written_solutions(tmp_path):
+    corner = "while (frontIsClear()) { move(); }\nturnLeft();\nwhile (frontIsClear()) { move(); }\n"
+    assert _mean(tmp_path, corner, "minigrid-lockedroom-corner") == 1.0
+    start = corner + "while (not rightIs(door)) { if (frontIsClear()) { move(); } else { turnLeft(); } }\nturnRight();\n"
+    assert _mean(tmp_path, start, "minigrid-lockedroom-start") == 1.0
+    assert _mean(tmp_path, corner, "minigrid-lockedroom-start") == 0.0
+    nxt = "while (not rightIs(door)) { if (present(door)) { turnLeft(); } move(); }\nturnRight();\n"
+    assert _mean(tmp_path, nxt, "minigrid-lockedroom-next") == 1.0
+    back = ("if (present(lockedDoor)) { turnLeft(); turnLeft(); move(); move(); return; }\n"
+            "turnLeft(); turnLeft();\nwhile (leftIsClear()) { move(); }\nmove(); move(); move();\n")
+    assert _mean(tmp_path, back, "minigrid-lockedroom-back") == 1.0
+    d = make("minigrid-lockedroom-door")
+    w = d.reset(3)
+    assert w.env.carrying.type == "key" and len(w.env.targets) == 1
+    (pos, direction), = w.env.targets
+    place(w, pos, (direction + 1) % 4)  # beside the target's direction: a left turn faces the locked door
+    assert d.skill("turnLeft")(w) == 1.0 and d.predicate("present")(w, "lockedDoor")

@@ -96,7 +96,8 @@ class MiniGridWorld:
         ``"door"``: done on facing the locked door; ``"drop"``: done on facing
         UnlockPickup's open door with free hands; ``"inside"``: done once the agent
         stands past that door, the door shut and its hands free, or has picked up the
-        box (the curriculum's intermediate tasks)."""
+        box; ``"visit"`` and ``"at"``: LockedRoom's sweep steps, done where the run
+        ends (``_HELD_SUBGOALS``) (the curriculum's intermediate tasks)."""
         self.movable = tuple(i for i, obj in enumerate(env.grid.grid) if obj is not None and obj.type in _MUTABLE)
         """The grid cells that hold a mutable object, in order.  Only ``pickUp``, ``put``
         and ``toggle`` change them, and only in front of the agent (``step`` keeps this
@@ -139,6 +140,13 @@ class MiniGridWorld:
         _, reward, terminated, truncated, _ = env.step(action)
         if action in _GRID_ACTIONS:
             self._track_front()
+        if self.subgoal in _HELD_SUBGOALS:
+            held = _HELD_SUBGOALS[self.subgoal](env)
+            gained = float(held) - float(self.success)
+            if held != self.success:
+                self.success, self.raw_reward = held, env._reward() if held else 0.0
+            self.done = bool(terminated)
+            return gained
         if self.subgoal is None:
             event = terminated and reward > 0  # MiniGrid's own success
         else:
@@ -263,8 +271,27 @@ def _shut_in(env) -> bool:
             and env.grid.get(*box.cur_pos) is box)
 
 
+def _visited(env) -> bool:
+    """The key picked up, or, when the room behind the faced door has no key
+    (``env.key_behind``), the agent at one of ``env.targets`` after it has stood at the
+    room's far end (``env.far``; ``env.looked`` remembers it)."""
+    if tuple(env.agent_pos) == env.far:
+        env.looked = True
+    return _is(env.carrying, "key") or (not env.key_behind and env.looked and _at_target(env))
+
+
+def _at_target(env) -> bool:
+    """The agent at one of ``env.targets``: (cell, direction) pairs."""
+    return (tuple(env.agent_pos), env.agent_dir) in env.targets
+
+
 _STATE_SUBGOALS = {"drop": _dropped, "inside": _shut_in}
 """Subgoals met once the environment passes a test (checked after every action)."""
+_HELD_SUBGOALS = {"visit": _visited, "at": _at_target}
+"""Subgoals met where the run ends: 1.0 is gained when the test starts to hold and given
+back when it stops, so a run's reward is whether its last state passes.  For steps whose
+procedure a later one continues from (the room sweep's): ending anywhere else after
+passing through the state would leave the caller lost."""
 
 
 def _carry(env, i: int) -> None:
@@ -288,7 +315,8 @@ def _state(world: MiniGridWorld) -> tuple:
     reward of a later success, and a loop that comes back to a state with no reward in
     between repeats to the horizon without one: so cycle detection may ignore it (with
     it, no MiniGrid loop would ever be seen to cycle).  Of the grid it keeps the cells
-    that can change (``MiniGridWorld.movable``): the rest is the seed's and fixed."""
+    that can change (``MiniGridWorld.movable``): the rest is the seed's and fixed.  The
+    room-visiting step's ``looked`` flag is part of the state too."""
     env = world.env
     carrying = env.carrying
     cells = env.grid.grid
@@ -296,6 +324,7 @@ def _state(world: MiniGridWorld) -> tuple:
         tuple(env.agent_pos), env.agent_dir,
         None if carrying is None else (carrying.type, carrying.color),
         tuple((i, cells[i].encode()) for i in world.movable), world.done, world.success,
+        getattr(env, "looked", False),
     )
 
 
@@ -542,6 +571,169 @@ class LockedRoomUnlock(LockedRoom):
     """LockedRoom up to opening the locked room's door."""
 
     SUBGOAL = "unlock"
+
+
+class LockedRoomLook(LockedRoom):
+    """LockedRoom from the hallway cell in front of an unlocked room's door, open, facing
+    it, up to having looked through that room: the key picked up if it is there,
+    otherwise standing at the far end of the room's middle row (the side predicates see
+    the whole room only from there).  The faced door is the key room's in half of the
+    worlds."""
+
+    SUBGOAL = "visit"
+    VISIT = False
+    """The room-visiting step: the faced door shut, and it may be the locked one."""
+    KEY_SHARE = 0.5
+    """The share of worlds whose faced door is the key room's."""
+
+    def prepare(self, env) -> None:
+        rng = env.np_random
+        key_room = next(r for r in env.rooms if _room_holds(r, env.grid, "key"))
+        others = [r for r in env.rooms if r is not key_room and (self.VISIT or not r.locked)]
+        room = key_room if rng.random() < self.KEY_SHARE else others[rng.integers(len(others))]
+        (x, y), west = room.doorPos, room.doorPos[0] < env.width // 2
+        step = 1 if west else -1
+        env.agent_pos, env.agent_dir = (x + step, y), 2 if west else 0  # facing the door
+        env.grid.get(x, y).is_open = not self.VISIT
+        opposite = next(r for r in env.rooms if r.doorPos[1] == y and r is not room)
+        door = env.grid.get(*opposite.doorPos)
+        if not door.is_locked and rng.random() < 0.5:
+            door.is_open = True  # as it is once its room has been visited
+        env.far = (room.top[0] + 1 if west else room.top[0] + room.size[0] - 2, y)
+        env.key_behind, env.looked = room is key_room, room.locked  # a locked room is not entered
+        env.targets = self.targets(env.far, opposite)
+
+    def targets(self, far, opposite) -> frozenset:
+        """Where the agent must end when the room has no key: (cell, direction) pairs."""
+        return frozenset((far, d) for d in range(4))
+
+
+class LockedRoomVisit(LockedRoomLook):
+    """LockedRoom from the same start as the looking step, the locked door too, up to
+    having visited the room: the key picked up if it is there, otherwise back in the
+    hallway in front of the opposite door, facing it (the curriculum's room-visiting
+    step); a pair of rooms is visited by two calls."""
+
+    VISIT = True
+    KEY_SHARE = 0.75
+    """Well over half: else walking to the far wall and back (right for the rooms without
+    the key) earns about as much as looking for the key, and the search stalls on it (at
+    run seed 0, with a half and with 0.6)."""
+
+    def targets(self, far, opposite) -> frozenset:
+        (ox, y), west = opposite.doorPos, far[0] < opposite.doorPos[0]
+        return frozenset({((ox - 1 if west else ox + 1, y), 0 if west else 2)})
+
+
+class LockedRoomBack(LockedRoomVisit):
+    """LockedRoom from where looking through a room without the key leaves the agent (the
+    far end of its middle row, facing the far wall; or, for the locked room, in front of
+    its door, facing it) up to standing in the hallway in front of the opposite door,
+    facing it: the way back of a visit."""
+
+    KEY_SHARE = 0.0  # a room with the key is not walked back out of
+
+    def prepare(self, env) -> None:
+        super().prepare(env)
+        x, y = env.far
+        door = env.grid.get(*next(r.doorPos for r in env.rooms if r.doorPos[1] == y and abs(r.doorPos[0] - x) < 7))
+        if not door.is_locked:
+            door.is_open = True
+            env.agent_pos = env.far  # facing the far wall, as the room's look leaves the agent
+        env.key_behind, env.looked = False, True
+
+
+class LockedRoomCorner(LockedRoom):
+    """LockedRoom from MiniGrid's start up to standing in a corner of the hallway, facing
+    the way a walker that turns left at walls goes round it (west in the north-west
+    corner, south in the south-west, and so on)."""
+
+    SUBGOAL = "at"
+
+    def prepare(self, env) -> None:
+        rows = _door_rows(env)
+        west, east = _hallway(env)
+        top, bottom = rows[0] - 2, rows[-1] + 2
+        env.targets = frozenset({((west, top), 2), ((west, bottom), 1), ((east, bottom), 0), ((east, top), 3)})
+
+
+class LockedRoomStart(LockedRoom):
+    """LockedRoom from MiniGrid's start up to facing, from the hallway, the west door of
+    the first row of rooms or the east door of the last (the curriculum's sweep start:
+    from there the row-advancing step, always to the left, meets every row)."""
+
+    SUBGOAL = "at"
+
+    def prepare(self, env) -> None:
+        rows = _door_rows(env)
+        west, east = _hallway(env)
+        env.targets = frozenset({((west, rows[0]), 2), ((east, rows[-1]), 0)})
+
+
+class LockedRoomNext(LockedRoom):
+    """LockedRoom from the hallway cell in front of a west door (an east one), facing it,
+    with the rooms of its row and the rows above (below) visited and their doors open, up
+    to facing the door on the same side of the next row down (up): the curriculum's
+    row-advancing step."""
+
+    SUBGOAL = "at"
+
+    def prepare(self, env) -> None:
+        rng = env.np_random
+        rows = _door_rows(env)
+        west, east = _hallway(env)
+        side = rng.random() < 0.5
+        i = int(rng.integers(len(rows) - 1))
+        row, to = (rows[i], rows[i + 1]) if side else (rows[-1 - i], rows[-2 - i])
+        for room in env.rooms:
+            door = env.grid.get(*room.doorPos)
+            seen = room.doorPos[1] <= row if side else room.doorPos[1] >= row
+            if seen and not door.is_locked:
+                door.is_open = True
+        x, d = (west, 2) if side else (east, 0)
+        env.agent_pos, env.agent_dir = (x, row), d
+        env.targets = frozenset({((x, to), d)})
+
+
+class LockedRoomFaceDoor(LockedRoom):
+    """LockedRoom with the key in hand, standing anywhere in the room it lay in (its
+    door open, the other unlocked doors open or shut at random, as a sweep leaves them),
+    up to facing the locked door from the hallway: the curriculum's door-finding step."""
+
+    SUBGOAL = "at"
+
+    def prepare(self, env) -> None:
+        rng = env.np_random
+        grid = env.grid
+        key_room = next(r for r in env.rooms if _room_holds(r, grid, "key"))
+        for room in env.rooms:
+            door = grid.get(*room.doorPos)
+            if not door.is_locked:
+                door.is_open = room is key_room or rng.random() < 0.5
+        (tx, ty), (w, h) = key_room.top, key_room.size
+        for i, obj in enumerate(grid.grid):
+            if obj is not None and obj.type == "key":
+                _carry(env, i)
+        free = [(x, y) for x in range(tx + 1, tx + w - 1) for y in range(ty + 1, ty + h - 1) if grid.get(x, y) is None]
+        env.agent_pos, env.agent_dir = free[int(rng.integers(len(free)))], int(rng.integers(4))
+        (x, y), = (r.doorPos for r in env.rooms if r.locked)
+        west, _ = _hallway(env)
+        env.targets = frozenset({((x + 1, y), 2) if x < west else ((x - 1, y), 0)})
+
+
+def _door_rows(env) -> list[int]:
+    return sorted({room.doorPos[1] for room in env.rooms})
+
+
+def _hallway(env) -> tuple[int, int]:
+    """The hallway's west and east columns (the cells in front of the doors)."""
+    xs = sorted({room.doorPos[0] for room in env.rooms})
+    return xs[0] + 1, xs[-1] - 1
+
+
+def _room_holds(room, grid, name: str) -> bool:
+    (tx, ty), (w, h) = room.top, room.size
+    return any(_is(grid.get(x, y), name) for x in range(tx + 1, tx + w - 1) for y in range(ty + 1, ty + h - 1))
 
 
 class UnlockPickup(MiniGridTask):
