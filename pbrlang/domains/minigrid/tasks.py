@@ -615,10 +615,6 @@ class LockedRoomVisit(LockedRoomLook):
     step); a pair of rooms is visited by two calls."""
 
     VISIT = True
-    KEY_SHARE = 0.75
-    """Well over half: else walking to the far wall and back (right for the rooms without
-    the key) earns about as much as looking for the key, and the search stalls on it (at
-    run seed 0, with a half and with 0.6)."""
 
     def targets(self, far, opposite) -> frozenset:
         (ox, y), west = opposite.doorPos, far[0] < opposite.doorPos[0]
