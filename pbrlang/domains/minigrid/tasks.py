@@ -599,7 +599,7 @@ class LockedRoomLook(LockedRoom):
         door = env.grid.get(*opposite.doorPos)
         if not door.is_locked and rng.random() < 0.5:
             door.is_open = True  # as it is once its room has been visited
-        env.far = (room.top[0] + 1 if west else room.top[0] + room.size[0] - 2, y)
+        env.faced, env.far = (x, y), (room.top[0] + 1 if west else room.top[0] + room.size[0] - 2, y)
         env.key_behind, env.looked = room is key_room, room.locked  # a locked room is not entered
         env.targets = self.targets(env.far, opposite)
 
@@ -631,8 +631,7 @@ class LockedRoomBack(LockedRoomVisit):
 
     def prepare(self, env) -> None:
         super().prepare(env)
-        x, y = env.far
-        door = env.grid.get(*next(r.doorPos for r in env.rooms if r.doorPos[1] == y and abs(r.doorPos[0] - x) < 7))
+        door = env.grid.get(*env.faced)
         if not door.is_locked:
             door.is_open = True
             env.agent_pos = env.far  # facing the far wall, as the room's look leaves the agent
