@@ -591,7 +591,7 @@ class LockedRoomLook(LockedRoom):
         key_room = next(r for r in env.rooms if _room_holds(r, env.grid, "key"))
         others = [r for r in env.rooms if r is not key_room and (self.VISIT or not r.locked)]
         room = key_room if rng.random() < self.KEY_SHARE else others[rng.integers(len(others))]
-        (x, y), west = room.doorPos, room.doorPos[0] < env.width // 2
+        (x, y), west = room.doorPos, room.doorPos[0] < _hallway(env)[0]
         step = 1 if west else -1
         env.agent_pos, env.agent_dir = (x + step, y), 2 if west else 0  # facing the door
         env.grid.get(x, y).is_open = not self.VISIT
