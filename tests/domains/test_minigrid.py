@@ -3,7 +3,7 @@
 import pytest
 
 from pbrlang.domains.base import BadEnvArg, make, registered
-from pbrlang.domains.minigrid.tasks import MINIGRID_SIGNATURE
+from pbrlang.domains.minigrid.tasks import MINIGRID_SIGNATURE, _hallway
 from pbrlang.runtime.outcome import Budget
 from pbrlang.synth.program import Act, Program, While
 from pbrlang.synth.rules import run_plain
@@ -14,7 +14,8 @@ IDS = ["minigrid-findobject", "minigrid-crossing", "minigrid-lavacrossing", "min
        "minigrid-doorkey-key", "minigrid-doorkey-door", "minigrid-doorkey-unlock", "minigrid-lockedroom-key", "minigrid-lockedroom-unlock",
        "minigrid-unlockpickup-drop", "minigrid-unlockpickup-enter", "minigrid-lockedroom-look", "minigrid-lockedroom-back",
        "minigrid-lockedroom-visit", "minigrid-lockedroom-corner", "minigrid-lockedroom-start", "minigrid-lockedroom-next",
-       "minigrid-lockedroom-door"]
+       "minigrid-lockedroom-leave", "minigrid-lockedroom-out", "minigrid-lockedroom-find", "minigrid-lockedroom-door",
+       "minigrid-lockedroom-goal"]
 
 
 def place(world, pos, direction):
@@ -312,10 +313,16 @@ def test_the_multiroom_programs_in_the_docs_still_solve_it():
     for prog, env in (("minigrid-hand/multiroom_door.pbr", "minigrid-multiroom-door"),
                       ("minigrid-hand/multiroom.pbr", "minigrid-multiroom"),
                       ("minigrid-seeds15/multiroom.pbr", "minigrid-multiroom"),
-                      ("minigrid-hand/lockedroom_key.pbr", "minigrid-lockedroom-key")):
+                      ("minigrid-hand/lockedroom_key.pbr", "minigrid-lockedroom-key"),
+                      ("minigrid-hand/lockedroom.pbr", "minigrid-lockedroom")):
         r = pbr("run", docs / prog, "--env", env, "--seeds", "100", "--json", "--no-episodes")
         assert r.returncode == 0, r.stderr
         assert json.loads(r.stdout)["mean_reward"] == 1.0
+    trial = docs / "minigrid-run" / "minigrid" / "trial0"  # the bench's LockedRoom, on its library
+    r = pbr("run", trial / "lockedroom.pbr", "--env", "minigrid-lockedroom", "--lib", trial / "lib",
+            "--seeds", "100", "--json", "--no-episodes")
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["mean_reward"] == 1.0
 
 
 LOOK = """while (frontIsClear()) { if (leftIs(key)) { turnLeft(); } if (rightIs(key)) { turnRight(); } move(); }
@@ -343,10 +350,20 @@ def test_the_lockedroom_look_starts_at_an_open_door_and_ends_with_the_key_or_at_
     assert 8 < sum(w.env.key_behind for w in worlds) < 32
     assert _mean(tmp_path, LOOK, "minigrid-lockedroom-look") == 1.0
     assert _mean(tmp_path, "while (frontIsClear()) { move(); }\n", "minigrid-lockedroom-look") < 0.7  # keys missed
+    # the key counts while the agent faces the cell it lay in: walking on gives it back
+    import json
+    seed = next(s for s in range(40) if worlds[s].env.key_behind)
+    walk_on = LOOK + "turnLeft();\nwhile (frontIsClear()) { move(); }\n"
+    prog = tmp_path / "w.pbr"
+    prog.write_text(walk_on)
+    r = pbr("run", prog, "--env", "minigrid-lockedroom-look", "--seed", str(seed), "--json", "--no-episodes")
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["mean_reward"] == 0.0
 
 
 def test_a_lockedroom_visit_counts_only_after_the_room_was_looked_through_and_where_the_run_ends(tmp_path):
     d = make("minigrid-lockedroom-visit")
+    assert 4 < sum(d.reset(s).env.key_behind for s in range(60)) < 20  # the faced room: any of the six
     seed = next(s for s in range(50) if not d.reset(s).env.key_behind and not d.predicate("present")(d.reset(s), "lockedDoor"))
     w = d.reset(seed)
     assert d.predicate("present")(w, "closedDoor")
@@ -373,6 +390,25 @@ def test_the_lockedroom_sweep_steps_have_their_hand_written_solutions(tmp_path):
     back = ("if (present(lockedDoor)) { turnLeft(); turnLeft(); move(); move(); return; }\n"
             "turnLeft(); turnLeft();\nwhile (leftIsClear()) { move(); }\nmove(); move(); move();\n")
     assert _mean(tmp_path, back, "minigrid-lockedroom-back") == 1.0
+    leave = ("while (not present(door)) { if (frontIsClear()) { move(); } else { turnLeft(); }\n"
+             "    if (rightIs(door)) { turnRight(); } }\n")
+    assert _mean(tmp_path, leave, "minigrid-lockedroom-leave") == 1.0
+    out = "move(); move(); move(); turnRight();\n"
+    assert _mean(tmp_path, out, "minigrid-lockedroom-out") == 1.0
+    assert _mean(tmp_path, "move(); move(); turnRight();\n", "minigrid-lockedroom-out") == 0.0  # not the middle column
+    assert _mean(tmp_path, "move(); move(); move(); turnLeft();\n", "minigrid-lockedroom-out") == 0.0  # the other way
+    find = ("while (not leftIs(lockedDoor)) { if (rightIs(lockedDoor)) { turnLeft(); turnLeft(); }\n"
+            "    else if (frontIsClear()) { move(); } else { turnLeft(); turnLeft(); } }\nturnLeft(); move();\n")
+    assert _mean(tmp_path, find, "minigrid-lockedroom-find") == 1.0
+    assert _mean(tmp_path, leave + out + find, "minigrid-lockedroom-door") == 1.0
+    goal = ("move();\nwhile (not present(goal)) { if (leftIs(goal)) { turnLeft(); }\n"
+            "    if (rightIs(goal)) { turnRight(); } move(); }\nmove();\n")
+    assert _mean(tmp_path, goal, "minigrid-lockedroom-goal") == 1.0
+    assert _mean(tmp_path, leave + find, "minigrid-lockedroom-door") < 0.6  # searched from the room's door
+    d = make("minigrid-lockedroom-leave")
+    for w in (d.reset(s) for s in range(20)):  # facing the key's empty cell, never the hallway
+        assert w.env.carrying.type == "key" and d.predicate("frontIsClear")(w)
+        assert w.env.agent_dir != (0 if w.env.agent_pos[0] < _hallway(w.env)[0] else 2)
     d = make("minigrid-lockedroom-door")
     w = d.reset(3)
     assert w.env.carrying.type == "key" and len(w.env.targets) == 1

@@ -70,7 +70,7 @@ def test_shipped_minigrid_curriculum_loads():
     from pbrlang.synth.task import load_task
 
     cur = load_curriculum(Path(__file__).parents[2] / "tasks" / "minigrid" / "curriculum.toml")
-    assert len(cur.tasks) == 23 and all(t.exists() for t in cur.tasks)
+    assert len(cur.tasks) == 27 and all(t.exists() for t in cur.tasks)
     lifted: set[str] = set()
     for file in cur.tasks:  # a step is offered only procedures that earlier steps lift
         task = load_task(file)

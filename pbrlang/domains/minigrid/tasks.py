@@ -272,12 +272,17 @@ def _shut_in(env) -> bool:
 
 
 def _visited(env) -> bool:
-    """The key picked up, or, when the room behind the faced door has no key
-    (``env.key_behind``), the agent at one of ``env.targets`` after it has stood at the
-    room's far end (``env.far``; ``env.looked`` remembers it)."""
+    """The key picked up and the agent still facing the cell it lay in (``env.key_cell``:
+    a look that walks on after the pick-up can end where a look through an empty room
+    ends, and the caller could not tell them apart); or, when the room behind the faced
+    door has no key (``env.key_behind``), the agent at one of ``env.targets`` after it
+    has stood at the room's far end (``env.far``; ``env.looked`` remembers it)."""
     if tuple(env.agent_pos) == env.far:
         env.looked = True
-    return _is(env.carrying, "key") or (not env.key_behind and env.looked and _at_target(env))
+    if _is(env.carrying, "key"):
+        (x, y), (dx, dy) = env.agent_pos, _STEPS[env.agent_dir]
+        return (x + dx, y + dy) == env.key_cell
+    return not env.key_behind and env.looked and _at_target(env)
 
 
 def _at_target(env) -> bool:
@@ -601,6 +606,8 @@ class LockedRoomLook(LockedRoom):
             door.is_open = True  # as it is once its room has been visited
         env.faced, env.far = (x, y), (room.top[0] + 1 if west else room.top[0] + room.size[0] - 2, y)
         env.key_behind, env.looked = room is key_room, room.locked  # a locked room is not entered
+        width = env.grid.width
+        env.key_cell = next((i % width, i // width) for i, o in enumerate(env.grid.grid) if _is(o, "key"))
         env.targets = self.targets(env.far, opposite)
 
     def targets(self, far, opposite) -> frozenset:
@@ -615,6 +622,7 @@ class LockedRoomVisit(LockedRoomLook):
     step); a pair of rooms is visited by two calls."""
 
     VISIT = True
+    KEY_SHARE = 1 / 6  # the faced room is any of the six, as in a sweep
 
     def targets(self, far, opposite) -> frozenset:
         (ox, y), west = opposite.doorPos, far[0] < opposite.doorPos[0]
@@ -690,30 +698,104 @@ class LockedRoomNext(LockedRoom):
         env.targets = frozenset({((x, to), d)})
 
 
-class LockedRoomFaceDoor(LockedRoom):
-    """LockedRoom with the key in hand, standing anywhere in the room it lay in (its
-    door open, the other unlocked doors open or shut at random, as a sweep leaves them),
-    up to facing the locked door from the hallway: the curriculum's door-finding step."""
+class LockedRoomLeave(LockedRoom):
+    """LockedRoom with the key just picked up, facing the cell it lay in, where a look
+    along the room's middle row leaves the agent (in the key's column, between the key
+    and the middle row; in the middle row, on the door's side of the key), that room's
+    door open and the other unlocked ones open or shut at random (as a sweep leaves
+    them), up to facing the door from inside the room: the room-leaving step."""
 
     SUBGOAL = "at"
 
     def prepare(self, env) -> None:
-        rng = env.np_random
-        grid = env.grid
-        key_room = next(r for r in env.rooms if _room_holds(r, grid, "key"))
-        for room in env.rooms:
-            door = grid.get(*room.doorPos)
-            if not door.is_locked:
-                door.is_open = room is key_room or rng.random() < 0.5
-        (tx, ty), (w, h) = key_room.top, key_room.size
-        for i, obj in enumerate(grid.grid):
-            if obj is not None and obj.type == "key":
-                _carry(env, i)
-        free = [(x, y) for x in range(tx + 1, tx + w - 1) for y in range(ty + 1, ty + h - 1) if grid.get(x, y) is None]
-        env.agent_pos, env.agent_dir = free[int(rng.integers(len(free)))], int(rng.integers(4))
+        room, (kx, ky) = _key_in_hand(env)
+        (x, row), west = room.doorPos, room.doorPos[0] < _hallway(env)[0]
+        hallward = 0 if west else 2
+        if ky == row:
+            (dx, dy), d = _STEPS[hallward], (hallward + 2) % 4
+        else:
+            (dx, dy), d = ((0, 1), 3) if ky < row else ((0, -1), 1)
+        env.agent_pos, env.agent_dir = (kx + dx, ky + dy), d
+        env.targets = self.targets(env, room, hallward)
+
+    def targets(self, env, room, hallward) -> frozenset:
+        (x, y), (dx, _) = room.doorPos, _STEPS[hallward]
+        return frozenset({((x - dx, y), hallward)})
+
+
+class LockedRoomOut(LockedRoom):
+    """LockedRoom with the key in hand, in its room in front of the open door, facing it
+    (where the leaving step ends; the other doors as there), up to standing in the
+    hallway's middle column in that row, facing along the hallway as a right turn out of
+    the door leaves the agent: from there the side predicates see both doors of every row
+    passed.  (Of the two ways, this one keeps the synthesized LockedRoom within MiniGrid's
+    190 steps on all of 5000 seeds, at most 189; the other needs up to 199.)"""
+
+    SUBGOAL = "at"
+
+    def prepare(self, env) -> None:
+        room, _ = _key_in_hand(env)
+        (x, y), west = room.doorPos, room.doorPos[0] < _hallway(env)[0]
+        env.agent_pos, env.agent_dir = (x - 1, y) if west else (x + 1, y), 0 if west else 2
+        mid = sum(_hallway(env)) // 2
+        env.targets = frozenset({((mid, y), 1 if west else 3)})
+
+
+class LockedRoomFind(LockedRoom):
+    """LockedRoom with the key in hand, in the hallway's middle column in the row of the
+    room it lay in, facing along the hallway (where the out step ends; the doors as
+    there), up to facing the locked door from the hallway: the door search."""
+
+    SUBGOAL = "at"
+
+    def prepare(self, env) -> None:
+        room, _ = _key_in_hand(env)
+        env.agent_pos = (sum(_hallway(env)) // 2, room.doorPos[1])
+        env.agent_dir = 1 if env.np_random.random() < 0.5 else 3
+        env.targets = _facing_locked_door(env)
+
+
+class LockedRoomFaceDoor(LockedRoomLeave):
+    """LockedRoom from where the leaving step starts (the key just picked up) up to
+    facing the locked door from the hallway: the door-finding step."""
+
+    def targets(self, env, room, hallward) -> frozenset:
+        return _facing_locked_door(env)
+
+
+class LockedRoomGoal(LockedRoom):
+    """LockedRoom with the key in hand and the locked door just opened, the agent in front
+    of it in the hallway, facing it (where the unlocking step ends; the other doors open
+    or shut at random), up to reaching the goal: MiniGrid's own success."""
+
+    def prepare(self, env) -> None:
+        _key_in_hand(env)
+        (cell, d), = _facing_locked_door(env)
         (x, y), = (r.doorPos for r in env.rooms if r.locked)
-        west, _ = _hallway(env)
-        env.targets = frozenset({((x + 1, y), 2) if x < west else ((x - 1, y), 0)})
+        env.grid.get(x, y).is_locked, env.grid.get(x, y).is_open = False, True
+        env.agent_pos, env.agent_dir = cell, d
+
+
+def _facing_locked_door(env) -> frozenset:
+    """The hallway cell in front of LockedRoom's locked door, facing it."""
+    (x, y), = (r.doorPos for r in env.rooms if r.locked)
+    west, _ = _hallway(env)
+    return frozenset({((x + 1, y), 2) if x < west else ((x - 1, y), 0)})
+
+
+def _key_in_hand(env) -> tuple:
+    """Put LockedRoom's key into the agent's hand, open its room's door and each other
+    unlocked one at random: the key's room and the cell the key lay in."""
+    rng = env.np_random
+    grid = env.grid
+    room = next(r for r in env.rooms if _room_holds(r, grid, "key"))
+    for other in env.rooms:
+        door = grid.get(*other.doorPos)
+        if not door.is_locked:
+            door.is_open = other is room or rng.random() < 0.5
+    i = next(i for i, obj in enumerate(grid.grid) if _is(obj, "key"))
+    _carry(env, i)
+    return room, (i % grid.width, i // grid.width)
 
 
 def _door_rows(env) -> list[int]:
