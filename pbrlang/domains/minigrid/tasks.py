@@ -709,8 +709,8 @@ class LockedRoomLeave(LockedRoom):
 
     def prepare(self, env) -> None:
         room, (kx, ky) = _key_in_hand(env)
-        (x, row), west = room.doorPos, room.doorPos[0] < _hallway(env)[0]
-        hallward = 0 if west else 2
+        row = room.doorPos[1]
+        hallward = 0 if room.doorPos[0] < _hallway(env)[0] else 2
         if ky == row:
             (dx, dy), d = _STEPS[hallward], (hallward + 2) % 4
         else:
