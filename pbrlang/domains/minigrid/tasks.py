@@ -596,9 +596,8 @@ class LockedRoomLook(LockedRoom):
         key_room = next(r for r in env.rooms if _room_holds(r, env.grid, "key"))
         others = [r for r in env.rooms if r is not key_room and (self.VISIT or not r.locked)]
         room = key_room if rng.random() < self.KEY_SHARE else others[rng.integers(len(others))]
-        (x, y), west = room.doorPos, room.doorPos[0] < _hallway(env)[0]
-        step = 1 if west else -1
-        env.agent_pos, env.agent_dir = (x + step, y), 2 if west else 0  # facing the door
+        (x, y), west = room.doorPos, _is_west(env, room)
+        env.agent_pos, env.agent_dir = _before_door(env, room)
         env.grid.get(x, y).is_open = not self.VISIT
         opposite = next(r for r in env.rooms if r.doorPos[1] == y and r is not room)
         door = env.grid.get(*opposite.doorPos)
@@ -608,11 +607,11 @@ class LockedRoomLook(LockedRoom):
         env.key_behind, env.looked = room is key_room, room.locked  # a locked room is not entered
         width = env.grid.width
         env.key_cell = next((i % width, i // width) for i, o in enumerate(env.grid.grid) if _is(o, "key"))
-        env.targets = self.targets(env.far, opposite)
+        env.targets = self.targets(env, opposite)
 
-    def targets(self, far, opposite) -> frozenset:
+    def targets(self, env, opposite) -> frozenset:
         """Where the agent must end when the room has no key: (cell, direction) pairs."""
-        return frozenset((far, d) for d in range(4))
+        return frozenset((env.far, d) for d in range(4))
 
 
 class LockedRoomVisit(LockedRoomLook):
@@ -624,9 +623,8 @@ class LockedRoomVisit(LockedRoomLook):
     VISIT = True
     KEY_SHARE = 1 / 6  # the faced room is any of the six, as in a sweep
 
-    def targets(self, far, opposite) -> frozenset:
-        (ox, y), west = opposite.doorPos, far[0] < opposite.doorPos[0]
-        return frozenset({((ox - 1 if west else ox + 1, y), 0 if west else 2)})
+    def targets(self, env, opposite) -> frozenset:
+        return frozenset({_before_door(env, opposite)})
 
 
 class LockedRoomBack(LockedRoomVisit):
@@ -710,17 +708,16 @@ class LockedRoomLeave(LockedRoom):
     def prepare(self, env) -> None:
         room, (kx, ky) = _key_in_hand(env)
         row = room.doorPos[1]
-        hallward = 0 if room.doorPos[0] < _hallway(env)[0] else 2
+        hallward = 0 if _is_west(env, room) else 2
         if ky == row:
             (dx, dy), d = _STEPS[hallward], (hallward + 2) % 4
         else:
             (dx, dy), d = ((0, 1), 3) if ky < row else ((0, -1), 1)
         env.agent_pos, env.agent_dir = (kx + dx, ky + dy), d
-        env.targets = self.targets(env, room, hallward)
+        env.targets = self.targets(env, room)
 
-    def targets(self, env, room, hallward) -> frozenset:
-        (x, y), (dx, _) = room.doorPos, _STEPS[hallward]
-        return frozenset({((x - dx, y), hallward)})
+    def targets(self, env, room) -> frozenset:
+        return frozenset({_before_door(env, room, inside=True)})
 
 
 class LockedRoomOut(LockedRoom):
@@ -735,10 +732,9 @@ class LockedRoomOut(LockedRoom):
 
     def prepare(self, env) -> None:
         room, _ = _key_in_hand(env)
-        (x, y), west = room.doorPos, room.doorPos[0] < _hallway(env)[0]
-        env.agent_pos, env.agent_dir = (x - 1, y) if west else (x + 1, y), 0 if west else 2
+        env.agent_pos, env.agent_dir = _before_door(env, room, inside=True)
         mid = sum(_hallway(env)) // 2
-        env.targets = frozenset({((mid, y), 1 if west else 3)})
+        env.targets = frozenset({((mid, room.doorPos[1]), 1 if _is_west(env, room) else 3)})
 
 
 class LockedRoomFind(LockedRoom):
@@ -759,7 +755,7 @@ class LockedRoomFaceDoor(LockedRoomLeave):
     """LockedRoom from where the leaving step starts (the key just picked up) up to
     facing the locked door from the hallway: the door-finding step."""
 
-    def targets(self, env, room, hallward) -> frozenset:
+    def targets(self, env, room) -> frozenset:
         return _facing_locked_door(env)
 
 
@@ -770,17 +766,32 @@ class LockedRoomGoal(LockedRoom):
 
     def prepare(self, env) -> None:
         _key_in_hand(env)
-        (cell, d), = _facing_locked_door(env)
-        (x, y), = (r.doorPos for r in env.rooms if r.locked)
-        env.grid.get(x, y).is_locked, env.grid.get(x, y).is_open = False, True
-        env.agent_pos, env.agent_dir = cell, d
+        locked = _locked_room(env)
+        door = env.grid.get(*locked.doorPos)
+        door.is_locked, door.is_open = False, True
+        env.agent_pos, env.agent_dir = _before_door(env, locked)
 
 
 def _facing_locked_door(env) -> frozenset:
     """The hallway cell in front of LockedRoom's locked door, facing it."""
-    (x, y), = (r.doorPos for r in env.rooms if r.locked)
-    west, _ = _hallway(env)
-    return frozenset({((x + 1, y), 2) if x < west else ((x - 1, y), 0)})
+    return frozenset({_before_door(env, _locked_room(env))})
+
+
+def _locked_room(env):
+    room, = (r for r in env.rooms if r.locked)
+    return room
+
+
+def _is_west(env, room) -> bool:
+    """Whether ``room`` lies west of LockedRoom's hallway."""
+    return room.doorPos[0] < _hallway(env)[0]
+
+
+def _before_door(env, room, inside: bool = False) -> tuple:
+    """The cell in front of ``room``'s door and the direction that faces it: from the
+    hallway, or from inside the room."""
+    (x, y), step = room.doorPos, 1 if _is_west(env, room) != inside else -1
+    return (x + step, y), 2 if step == 1 else 0
 
 
 def _key_in_hand(env) -> tuple:
