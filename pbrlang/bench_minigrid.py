@@ -46,6 +46,9 @@ LARGER = {  # env args for "larger rooms than synthesized on", by env id
     "minigrid-unlockpickup": {"room_size": 8},
 }
 LARGER_SEEDS = 1000
+SCRATCH_OVERRIDES = {  # task-file keys a run without the curriculum needs, by task name
+    "lockedroom": {"max_loops": 2},  # its curriculum step is a straight line of two calls
+}
 KEEP = ("task", "env", "status", "search_time_s", "wall_time_s", "candidates", "train_reward", "eval_seeds",
         "eval_reward", "eval_std", "eval_raw_reward", "sketch_found", "mcts_iterations", "program", "seed")
 
@@ -75,7 +78,8 @@ def _trial_dir(s: MiniGridBench, trial: int) -> Path:
 
 
 def _scratch(file: Path, s: MiniGridBench, trial: int) -> dict:
-    task = with_overrides(load_task(file), **_overrides(s))
+    task = load_task(file)
+    task = with_overrides(task, **{**SCRATCH_OVERRIDES.get(task.name, {}), **_overrides(s)})
     domain = make(task.env, **task.env_args)
     syn = driver.synthesize(task, domain, task.sketch, trial, workers=s.workers)
     driver.write_outputs(syn, s.out / "minigrid" / "scratch", annotate=False)
@@ -197,6 +201,10 @@ def render(data: dict, files: dict, s: MiniGridBench) -> str:
         if runs:
             lines.append(f"| {name} | {_stat([r['eval_reward'] for r in runs])} | "
                          f"{_stat([r.get('eval_raw_reward') for r in runs])} | {_time(runs)} |")
+    changed = [f"{n}: " + ", ".join(f"{k} = {v}" for k, v in o.items())
+               for n, o in SCRATCH_OVERRIDES.items() if n in s.scratch_tasks]
+    if changed:
+        lines += ["", "Task-file keys changed for these runs: " + "; ".join(changed) + "."]
     lines += ["", "## Curriculum programs on larger rooms", "", "| task | env args | reward per trial |",
               "|---|---|---|"]
     for name in files:

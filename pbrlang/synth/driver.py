@@ -151,10 +151,15 @@ def conditions(config: SearchConfig) -> tuple[tuple[int, bool], ...]:
     return literals(config.predicate_mask)
 
 
-def sket_config(task: Task, config: SearchConfig) -> SketConfig:
+def sket_config(task: Task, config: SearchConfig, domain: Domain) -> SketConfig:
+    starts: tuple[int, ...] = ()
+    if task.prune_start_loops and not task.leading_hole:
+        alpha = domain.abstraction()
+        starts = tuple(alpha(domain.reset(s)) for s in config.train_seeds)
     return SketConfig(conditions(config), cp=task.cp, sim_candidates=task.sim_candidates,
-                      max_loops=task.max_loops, batch=task.mcts_batch, leading_hole=task.leading_hole,
-                      widening=task.widening, backup=task.mcts_backup)
+                      max_loops=task.max_loops, nested=task.nested_loops, batch=task.mcts_batch,
+                      leading_hole=task.leading_hole, widening=task.widening, backup=task.mcts_backup,
+                      start_states=starts, stall=task.mcts_stall)
 
 
 class Search:
@@ -179,13 +184,13 @@ class Search:
             env, env_args = domain.id or task.env, domain.env_args if domain.id else task.env_args
             self.leaves = (SerialLeaves(env, env_args, self.config, low, domain) if workers <= 1
                            else PoolLeaves(env, env_args, self.config, low, workers))
-            self.mcts = PBRSket(self.leaves, sket_config(task, self.config))
+            self.mcts = PBRSket(self.leaves, sket_config(task, self.config, domain))
         elif method == "enumr":
             self.inner = EnumR(domain, Program((Hole(0),), 1), self.config, loops=True)
         elif method == "enums":
             self.inner = EnumS(domain, self.config)
         elif method == "enums+prog":
-            self.inner = EnumSketches(domain, self.config, sket_config(task, self.config))
+            self.inner = EnumSketches(domain, self.config, sket_config(task, self.config, domain))
         else:
             raise SketchError(f"unknown method {method!r}; have {', '.join(METHODS)}")
 

@@ -43,6 +43,8 @@ class SketConfig:
     """PBR_Prog candidates per simulation (resumed leaves get this much more)."""
     max_loops: int = 3
     """Loops a sketch may have (deeper expansions use only ``??S ::= ??C``)."""
+    nested: bool = True
+    """Whether a loop may open inside another's body (off: sketches are sequences of loops)."""
     batch: int = 1
     """Iterations per round (run in parallel by a pool)."""
     leading_hole: bool = False
@@ -55,6 +57,14 @@ class SketConfig:
     """What UCT's R_u is: ``mean``, the average q of the simulations through u (§4.2),
     or ``max`` (an extension), the best q under u, so one promising leaf is not
     averaged away by its siblings where rewards are sparse (docs/synthesis.md)."""
+    start_states: tuple[int, ...] = ()
+    """alpha of each training start, to leave out opening loops that never run (an
+    extension; empty: every condition, as in §4.2; see :func:`~pbrlang.synth.sketch.productions`)."""
+    stall: float = 1.0
+    """Stall discount gamma (an extension; 1 = off, as in §4.2): a simulation that
+    leaves its leaf's q where it was backs up ``q * gamma**k``, k the simulations in
+    a row that have not raised it, so a resumed search stuck at a high q yields its
+    visits to leaves that still improve (docs/synthesis.md)."""
 
 
 class Node:
@@ -67,7 +77,8 @@ class Node:
         self.parent = parent
         self.children: list[Node] = []
         self.untried: list[Production] = (
-            [] if is_leaf(sketch) else list(productions(config.conditions, sketch, config.max_loops))
+            [] if is_leaf(sketch) else list(productions(config.conditions, sketch, config.max_loops, config.start_states,
+                                     config.nested))
         )
         self.visits = 0
         self.total = 0.0
@@ -124,6 +135,8 @@ class PBRSket:
         self.best: LeafReport | None = None
         self.reports: dict[tuple, LeafReport] = {}
         self.dead_leaves: set[tuple] = set()
+        self.stalled: dict[tuple, int] = {}
+        """Per leaf: the simulations in a row that have not raised its q."""
 
     # -- the four steps -----------------------------------------------------------------
     def _widen(self, node: Node) -> bool:
@@ -187,13 +200,23 @@ class PBRSket:
         for node, leaf in picked:
             report = self.reports[leaf]
             self.stats.iterations += 1
-            self.backpropagate(node, report.quality, leaf in self.dead_leaves)
+            self.backpropagate(node, self._discounted(report), leaf in self.dead_leaves)
             solved |= report.status == "solved"
         self.stats.rounds += 1
         return solved
 
+    def _discounted(self, report: LeafReport) -> float:
+        """The q a simulation backs up: discounted while its leaf's search is stalled."""
+        q = report.quality
+        k = self.stalled.get(report.leaf, 0)
+        return q * self.config.stall ** k if q > 0 else q
+
     def _record(self, report: LeafReport) -> None:
         before = self.reports.get(report.leaf)
+        if before is not None and report.quality <= before.quality:
+            self.stalled[report.leaf] = self.stalled.get(report.leaf, 0) + 1
+        else:
+            self.stalled[report.leaf] = 0
         if before is None:
             self.stats.leaves += 1
         else:

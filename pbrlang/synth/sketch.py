@@ -33,10 +33,18 @@ Production = Lit | None
 condition ``b`` for ``??S ::= ??C; while b { ??S }; ??S``."""
 
 
-def productions(conditions: tuple[Lit, ...], sketch: tuple, max_loops: int) -> tuple[Production, ...]:
-    """The productions for the leftmost ``??S`` (loops only while under ``max_loops``)."""
-    if loops(sketch) >= max_loops:
+def productions(conditions: tuple[Lit, ...], sketch: tuple, max_loops: int,
+                start_states: tuple[int, ...] = (), nested: bool = True) -> tuple[Production, ...]:
+    """The productions for the leftmost ``??S`` (loops only while under ``max_loops``,
+    and, unless ``nested``, only outside loop bodies).
+
+    With ``start_states`` (alpha of each training start), a loop that would open the
+    program is left out when its condition holds in none of them: it would never run,
+    so its sketches repeat those of ``??S ::= ??C`` and of the other loops."""
+    if loops(sketch) >= max_loops or (not nested and _in_body(sketch)):
         return (None,)
+    if start_states and type(sketch[0]) is SHole:
+        conditions = tuple(c for c in conditions if any((a >> c[0] & 1) == c[1] for a in start_states))
     return (None,) + conditions
 
 
@@ -67,6 +75,16 @@ def _expand(items: tuple, production: Production, leading: bool) -> tuple[tuple,
             if done:
                 return items[:i] + (While(s.cond, body),) + items[i + 1 :], True
     return items, False
+
+
+def _in_body(items: tuple) -> bool | None:
+    """Whether the leftmost ``??S`` lies in a loop body (None: there is none)."""
+    for s in items:
+        if type(s) is SHole:
+            return False
+        if type(s) is While and _in_body(s.body) is not None:
+            return True
+    return None
 
 
 def is_leaf(sketch: tuple) -> bool:

@@ -90,6 +90,8 @@ class Task:
     """PBR_Prog candidates per MCTS simulation; a leaf sampled again resumes its queue."""
     max_loops: int = 3
     """Loops a sketch may have."""
+    nested_loops: bool = True
+    """Whether a sketch's loop may open inside another's body (off: a sequence of loops)."""
     mcts_batch: int = 2
     """MCTS iterations per round, whose leaves run in parallel (a setting, not the
     worker count, so every machine gets the same program for a seed)."""
@@ -104,6 +106,12 @@ class Task:
     mcts_backup: str = "mean"
     """PBR_Sket's R_u in UCT: ``mean`` of the q backed up through a node (§4.2) or
     their ``max`` (an extension, for sparse rewards)."""
+    prune_start_loops: bool = False
+    """PBR_Sket leaves out a loop that would open the program when its condition holds
+    in no training start (an extension; off: as in §4.2)."""
+    mcts_stall: float = 1.0
+    """PBR_Sket's stall discount gamma (an extension; 1: off, as in §4.2): a leaf whose
+    q has not risen for k simulations in a row backs up ``q * gamma**k``."""
     out_dir: str = "out"
     """Directory for the program and its record, relative to the task file's directory
     unless absolute (the CLI's --out overrides it)."""
@@ -194,6 +202,9 @@ _TYPES: dict[str, tuple[type, ...]] = {
     "leading_hole": (bool,),
     "widening": (int, float),
     "mcts_backup": (str,),
+    "mcts_stall": (int, float),
+    "prune_start_loops": (bool,),
+    "nested_loops": (bool,),
     "noop_keeps_merges": (bool,),
 }
 
@@ -258,6 +269,8 @@ def load_task(path: str | Path) -> Task:
         raise _err(path, source, "eval_scope", "'eval_scope' must be \"all\" or \"progress\"")
     if values.get("mcts_backup", "mean") not in ("mean", "max"):
         raise _err(path, source, "mcts_backup", "'mcts_backup' must be \"mean\" or \"max\"")
+    if not 0 < values.get("mcts_stall", 1.0) <= 1:
+        raise _err(path, source, "mcts_stall", "'mcts_stall' must be in (0, 1] (1: no stall discount)")
     for k in ("train_seeds", "eval_seeds", "max_candidates", "sim_candidates", "mcts_batch"):
         if k in values and values[k] < 1:
             raise _err(path, source, k, f"{k!r} must be at least 1")

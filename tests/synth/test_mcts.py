@@ -17,7 +17,7 @@ TASK = Task(env="karel-fourcorners", name="fourcorners", predicates=("frontIsCle
 def setup(task=TASK, seed=0):
     domain = make(task.env)
     config = driver.configure(task, domain, seed)
-    return domain, config, driver.sket_config(task, config)
+    return domain, config, driver.sket_config(task, config, domain)
 
 
 def test_uct_formula():
@@ -150,3 +150,28 @@ def test_progressive_widening_bounds_the_children_by_the_visits():
             assert not search.round()
         # visits 1..7: ceil(sqrt(N)) allows a 2nd child at N = 2 and a 3rd at N = 5
         assert search.root.visits == 7 and len(search.root.children) == expected
+
+
+def test_stall_discount_lowers_the_q_of_a_leaf_that_stops_improving():
+    """With ``stall = 0.5`` a simulation that leaves its leaf's q where it was backs up
+    q * 0.5**k, k the simulations in a row without a rise; a rise resets k."""
+    import dataclasses
+
+    from pbrlang.synth.complete import SearchStats
+    from pbrlang.synth.leaves import LeafReport
+    from pbrlang.synth.program import Program
+
+    _, _, sk = setup()
+    search = PBRSket(None, dataclasses.replace(sk, stall=0.5))
+    leaf = nearest_leaf(expand(ROOT, None))
+    backed = []
+    for q in (0.4, 0.8, 0.8, 0.8, 0.9, 0.9):
+        report = LeafReport(leaf, q, "budget", Program((), 0), (), SearchStats())
+        search._record(report)
+        backed.append(search._discounted(report))
+    assert backed == [0.4, 0.8, 0.4, 0.2, 0.9, 0.45]
+    plain = PBRSket(None, sk)  # stall = 1: off, as in the paper
+    report = LeafReport(leaf, 0.8, "budget", Program((), 0), (), SearchStats())
+    for _ in range(3):
+        plain._record(report)
+    assert plain._discounted(report) == 0.8

@@ -30,6 +30,24 @@ def test_productions_respect_max_loops():
     assert K.productions(CONDS, K.expand(K.ROOT, (0, True)), 1) == (None,)
 
 
+def test_productions_without_nesting_keep_loop_bodies_straight():
+    one = K.expand(K.ROOT, (0, True))  # the leftmost ??S is the loop body
+    assert K.productions(CONDS, one, 2, nested=False) == (None,)
+    assert K.productions(CONDS, one, 2) == (None,) + CONDS
+    after = K.expand(one, None)  # while (frontIsClear()) { ??C }; ??S: a loop may follow
+    assert K.productions(CONDS, after, 2, nested=False) == (None,) + CONDS
+
+
+def test_productions_leave_out_opening_loops_that_never_run():
+    """alpha = 0b0001 and 0b1001 at the training starts: frontIsClear holds in both,
+    present(marker) in one, so only `while (not frontIsClear())` can never run."""
+    starts = (0b0001, 0b1001)
+    assert K.productions(CONDS, K.ROOT, 1, starts) == (None, (0, True), (3, False))
+    assert K.productions(CONDS, K.ROOT, 1, (0b1001,)) == (None, (0, True))
+    inner = K.expand(K.ROOT, (0, True))  # a loop body does not start the program
+    assert K.productions(CONDS, inner, 2, starts) == (None,) + CONDS
+
+
 def test_to_program_numbers_holes_in_order():
     leaf = K.nearest_leaf(K.expand(K.expand(K.ROOT, (3, False)), (3, False)))
     prog = K.to_program(leaf)

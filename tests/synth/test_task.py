@@ -56,6 +56,8 @@ def test_mcts_keys(tmp_path):
         ('env = "karel-harvester"\nvalidation_env_args = 12\n', ["'validation_env_args' must be a table"]),
         ('env = "karel-harvester"\nmax_loops = -1\n', ["'max_loops' must be at least 0"]),
         ('env = "karel-harvester"\nmcts_backup = "median"\n', ["t.toml:2:1", "'mcts_backup' must be \"mean\" or \"max\""]),
+        ('env = "karel-harvester"\nmcts_stall = 0\n', ["t.toml:2:1", "'mcts_stall' must be in (0, 1]"]),
+        ('env = "karel-harvester"\nnested_loops = 1\n', ["t.toml:2:1", "'nested_loops'"]),
     ],
 )
 def test_bad_task_files(tmp_path, text, fragments):
