@@ -194,6 +194,23 @@ def test_bad_env_args():
     assert_clean_error(pbr("envs", "--show", "minigrid-doorkey", "--env-arg", "color=3"), "unknown env arg 'color'")
 
 
+def test_lockedroom_sizes_off_its_layout_are_refused_and_the_others_keep_walls_round():
+    """MiniGrid's LockedRoom puts rooms over the outer wall unless size = 6k + 1: a key
+    there is off the map (an assertion deep in MiniGrid), so such sizes are a bad env arg."""
+    for size in (21, 22, 7):
+        with pytest.raises(BadEnvArg, match="6k \\+ 1"):
+            make("minigrid-lockedroom", size=size)
+    with pytest.raises(BadEnvArg):
+        make("minigrid-lockedroom-key", size=20)  # the curriculum steps share the check
+    for size in (13, 25):
+        d = make("minigrid-lockedroom", size=size)
+        for seed in range(20):
+            g = d.reset(seed).env.grid
+            edge = [(x, y) for x in range(g.width) for y in range(g.height)
+                    if x in (0, g.width - 1) or y in (0, g.height - 1)]
+            assert all(g.get(x, y) is not None and g.get(x, y).type == "wall" for x, y in edge)
+
+
 def test_run_a_program_on_minigrid(tmp_path):
     prog = tmp_path / "p.pbr"
     prog.write_text("while (not present(goal)) {\n    if (not frontIsClear()) {\n        turnRight();\n    }\n    move();\n}\nmove();\n")

@@ -527,6 +527,13 @@ class LockedRoom(MiniGridTask):
     def make_env(self, size=19, max_steps=None):
         from minigrid.envs.lockedroom import LockedRoomEnv
 
+        if size % 6 != 1 or size < 13:
+            # MiniGrid sizes the east rooms like the west ones and every row of rooms
+            # size // 3 + 1 high: unless size is odd and one more than a multiple of 3, the
+            # last rooms overlap the outer wall, and a key or goal placed there is off the map
+            raise BadEnvArg(f"env arg size={size}: LockedRoom's layout needs size = 6k + 1 "
+                            "of at least 13 (13, 19, 25, 31, ...)")
+
         return LockedRoomEnv(size=size, max_steps=max_steps)
 
 
