@@ -76,10 +76,8 @@ class Node:
         self.sketch = sketch
         self.parent = parent
         self.children: list[Node] = []
-        self.untried: list[Production] = (
-            [] if is_leaf(sketch) else list(productions(config.conditions, sketch, config.max_loops, config.start_states,
-                                     config.nested))
-        )
+        self.untried: list[Production] = [] if is_leaf(sketch) else list(
+            productions(config.conditions, sketch, config.max_loops, config.start_states, config.nested))
         self.visits = 0
         self.total = 0.0
         self.best = -math.inf

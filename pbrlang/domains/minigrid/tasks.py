@@ -612,8 +612,7 @@ class LockedRoomLook(LockedRoom):
             door.is_open = True  # as it is once its room has been visited
         env.faced, env.far = (x, y), (room.top[0] + 1 if west else room.top[0] + room.size[0] - 2, y)
         env.key_behind, env.looked = room is key_room, room.locked  # a locked room is not entered
-        width = env.grid.width
-        env.key_cell = next((i % width, i // width) for i, o in enumerate(env.grid.grid) if _is(o, "key"))
+        _, env.key_cell = _find_key(env.grid)
         env.targets = self.targets(env, opposite)
 
     def targets(self, env, opposite) -> frozenset:
@@ -811,9 +810,15 @@ def _key_in_hand(env) -> tuple:
         door = grid.get(*other.doorPos)
         if not door.is_locked:
             door.is_open = other is room or rng.random() < 0.5
-    i = next(i for i, obj in enumerate(grid.grid) if _is(obj, "key"))
+    i, cell = _find_key(grid)
     _carry(env, i)
-    return room, (i % grid.width, i // grid.width)
+    return room, cell
+
+
+def _find_key(grid) -> tuple:
+    """The grid index of the (one) key and its cell."""
+    i = next(i for i, obj in enumerate(grid.grid) if _is(obj, "key"))
+    return i, (i % grid.width, i // grid.width)
 
 
 def _door_rows(env) -> list[int]:
