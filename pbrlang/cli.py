@@ -397,6 +397,7 @@ def cmd_synth(a: argparse.Namespace) -> int:
             f"[bold]{r['status']}[/bold]: train reward {r['train_reward']:.4f} ({r['seeds_solved']}/{len(r['train_seeds'])} seeds), "
             f"eval reward {r['eval_reward']:.4f} over {task.eval_seeds} seeds, success {r['eval_success_rate']:.1%}; "
             f"{r['candidates']:,} candidates, {r['simulator_steps']:,} steps, {r['wall_time_s']:.2f} s"
+            + driver.attempts_text(r)
         )
         if r.get("sketch_found"):
             out.print(f"{r['method_label']}: sketch {r['sketch_found']} after {r['mcts_iterations']:,} MCTS iterations"

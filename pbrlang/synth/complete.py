@@ -78,6 +78,11 @@ class SearchConfig:
     """ACTION-NOOP spares an action that IF-MERGE may merge into the statements after its
     pending conditional (see :meth:`~pbrlang.synth.rules.Reducer.action`); off prunes it
     too, as before 2026-12-16 (the MiniGrid task files: their key step was faster so)."""
+    return_merge: bool = False
+    """Where closing a solved hole with ``skip`` ends in IF-MERGE-FAIL, the branch
+    rejoins at the first ``return`` after its pending conditional instead (an
+    extension, :func:`~pbrlang.synth.rules.return_join`): the step is done there, and
+    ``if (b) {S1'} else {S2'}; return`` ends it on both paths.  Off: pruned, as in §4.1."""
     skip_cycles: bool = True
     """Skip the rounds of a loop that has come back to an earlier state (exact: see
     :class:`~pbrlang.synth.rules.CycleWatch`); off runs every iteration."""
@@ -228,15 +233,17 @@ class PBRProg:
         domain, budget = self.seed_domains[seed_index]
         return domain.reset(self.seeds[seed_index]), budget
 
-    def reduce(self, program: Program, seed_index: int) -> Reduced:
+    def reduce(self, program: Program, seed_index: int, closing: bool = False) -> Reduced:
+        """REDUCE on training seed ``seed_index``; ``closing``: a solved hole was just
+        closed with skip, so IF-MERGE may rejoin at a return (``return_merge``)."""
         world, b = self._start(seed_index)
         red = reduce(program, world, self.skills, self.alpha, self.mask, b.horizon, b.fuel, self.cycles,
-                     self.noop_state, self.config.noop_keeps_merges)
+                     self.noop_state, self.config.noop_keeps_merges, closing and self.config.return_merge)
         self.stats.steps += red.steps
         if (self.config.close_solved and red.partial and red.reward >= self.config.threshold - 1e-9
                 and not self._fresh(red.program, red.hole)):
             closed = Program(replace_hole(red.program.body, red.hole, (Skip(),)), red.program.next_hole)
-            return self.reduce(closed, seed_index)
+            return self.reduce(closed, seed_index, True)
         return red
 
     def plain(self, program: Program, seed_index: int, transparent: bool = False) -> Reduced:

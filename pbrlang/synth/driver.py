@@ -9,6 +9,7 @@ leaves the previous files or the new ones, never half of either.
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import json
 import re
 import time
@@ -143,6 +144,7 @@ def configure(task: Task, domain: Domain, seed: int) -> SearchConfig:
         budget=Budget(horizon=task.horizon),
         eval_scope=task.eval_scope,
         noop_keeps_merges=task.noop_keeps_merges,
+        return_merge=task.return_merge,
     )
 
 
@@ -226,6 +228,66 @@ class Search:
         }
 
 
+RESTART_STRIDE = 1000
+"""Attempt k of run seed s searches as run seed ``s + RESTART_STRIDE * k`` (its own
+training and validation seeds; trials use seeds below the stride)."""
+
+
+def run_attempts(task: Task, domain: Domain, sketch: str | None, seed: int, method: str, workers: int,
+                 progress=None, should_stop=None) -> tuple[ProgResult, dict]:
+    """The search of run ``seed``, restarted while unsolved (task key ``restart_candidates``).
+
+    Attempt 0 is run ``seed``'s search with at most ``restart_candidates`` candidates;
+    attempt k searches afresh from other training seeds (:data:`RESTART_STRIDE`) with
+    twice the previous attempt's candidates, until one is solved or the task's time or
+    candidate budget is spent.  The limits count candidates, so a run seed gives the same
+    attempts and program on any machine, unless the time budget cuts the last one.  The
+    result is the solved attempt's (else the best training reward's), with the counts of
+    all attempts; without the key there is one attempt, the plain search.
+    """
+    step = task.restart_candidates
+    if not step:
+        return Search(task, domain, sketch, seed, method, workers).run(progress, should_stop)
+    start = time.perf_counter()
+    total = SearchStats()
+    attempts: list[dict] = []
+    best: tuple[ProgResult, dict] | None = None
+    spent = 0
+    for k in itertools.count():
+        left_time = None if task.time_budget_s is None else task.time_budget_s - (time.perf_counter() - start)
+        left_cands = task.max_candidates - spent
+        if (left_time is not None and left_time <= 0) or left_cands <= 0:
+            break
+        limit = min(step << k, left_cands)
+        attempt_task = dataclasses.replace(task, time_budget_s=left_time, max_candidates=limit)
+        run_seed = seed + RESTART_STRIDE * k
+        result, extra = Search(attempt_task, domain, sketch, run_seed, method, workers).run(progress, should_stop)
+        st = result.stats
+        spent += st.candidates
+        for f in ("candidates", "evaluations", "steps", "pruned", "duplicates", "dead", "elapsed"):
+            setattr(total, f, getattr(total, f) + getattr(st, f))
+        total.queue_max = max(total.queue_max, st.queue_max)
+        attempts.append({"seed": run_seed, "status": result.status, "candidates": st.candidates,
+                         "search_time_s": round(st.elapsed, 4), "train_reward": result.train_reward})
+        if best is None or result.status == "solved" or result.train_reward > best[0].train_reward:
+            best = (result, extra)
+        if result.status in ("solved", "interrupted"):
+            break
+    result, extra = best
+    status = result.status if result.status == "solved" else attempts[-1]["status"]
+    status = "budget" if status == "exhausted" else status  # later attempts were cut by the budget
+    return dataclasses.replace(result, status=status, stats=total), {**extra, "attempts": attempts}
+
+
+def attempts_text(record: dict) -> str:
+    """`` after 2 restarts (seeds 1, 1001, 2001)`` for a record whose search restarted, else ``""``."""
+    attempts = record.get("attempts") or ()
+    if len(attempts) < 2:
+        return ""
+    n = len(attempts) - 1
+    return f" after {n} restart{'s' if n > 1 else ''} (seeds {', '.join(str(a['seed']) for a in attempts)})"
+
+
 def _pred_text(name: str, args: tuple[str, ...]) -> str:
     return f"{name}({', '.join(args)})"
 
@@ -244,8 +306,7 @@ def synthesize(
     """Run ``method`` (default: PBR_Prog on a given sketch, else full PBR), then evaluate."""
     start = time.perf_counter()
     method = method or default_method(sketch)
-    search = Search(task, domain, sketch, seed, method, workers)
-    result, extra = search.run(progress, should_stop)
+    result, extra = run_attempts(task, domain, sketch, seed, method, workers, progress, should_stop)
     final = Program(finalize(result.program.body), result.program.next_hole)
     sig = domain.signature
     plain_ast = to_ast(final, sig, annotations=False)

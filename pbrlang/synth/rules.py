@@ -108,6 +108,20 @@ def if_merge(cond: Lit, s1: tuple, s2: tuple) -> tuple | None:
     return (branch, act) + rest
 
 
+def return_join(cond: Lit, s1: tuple, s2: tuple, state: Conjunction) -> tuple | None:
+    """IF-MERGE onto ``return`` (an extension, for a solved hole): S1 ends where the
+    task is done, so its branch rejoins S2 at S2's first top-level ``return``:
+    ``if (b) {S1'} else {S2'}; {phi_j |_| alpha(sigma)} return; S2''``, or None."""
+    if not s1 or type(s1[-1]) is not Skip:
+        return None
+    for j, sj in enumerate(s2):
+        if type(sj) is Act and sj.name == "return":
+            pre = state if sj.pre is None else sj.pre.join(state)
+            ret = Act(sj.name, sj.args, pre, None)
+            return (If(cond, s1[:-1], s2[:j], False, (), None, pre), ret) + s2[j + 1 :]
+    return None
+
+
 def if_erase_applies(pending: If, s2: tuple) -> bool:
     """IF-ERASE: the body's first (new) action is the first action of S2."""
     return (
@@ -237,8 +251,11 @@ class Reducer:
         cycles=None,
         noop_state: Callable | None = None,
         keep_merges: bool = True,
+        return_merge: bool = False,
     ):
         self.world = world
+        self.return_merge = return_merge
+        """IF-MERGE-FAIL falls back on :func:`return_join` (set for a closed solved hole)."""
         self.cycles = cycles
         self.noop_state = noop_state
         self.undo = None
@@ -425,10 +442,14 @@ class Reducer:
             self.merge_points.pop()
         if sig == SKIP:
             merged = if_merge(s.cond, then, rest)
+            if merged is not None:
+                out[i:] = merged  # IF-MERGE: S1 and the merge action ran; S2'' is next
+                return OK, i + 2
+            merged = return_join(s.cond, then, rest, self.state()) if self.return_merge else None
             if merged is None:  # IF-MERGE-FAIL
                 return PRUNE, i
-            out[i:] = merged  # IF-MERGE: S1 and the merge action ran; S2'' is next
-            return OK, i + 2
+            out[i:] = merged  # S1 ran; the return is next
+            return OK, i + 1
         out[i] = If(s.cond, then, s.orelse, True, s.options if then == s.then else (), s.pre, s.post)
         return sig, i
 
@@ -475,16 +496,18 @@ class Reduced:
 
 
 def reduce(program: Program, world, skills, alpha, mask, horizon, fuel, cycles=None, noop_state=None,
-           keep_merges: bool = True) -> Reduced:
+           keep_merges: bool = True, return_merge: bool = False) -> Reduced:
     """REDUCE(sigma, epsilon): execute ``program`` from ``world``, applying the rules.
 
     ``cycles`` is the domain's :meth:`~pbrlang.domains.base.Domain.cycle_keys`: with
     them, a loop that returns to an earlier state skips ahead (:class:`CycleWatch`).
     ``noop_state`` (an exact state key, e.g. ``cycles[1]``) prunes enumerated actions
     that do nothing (see :meth:`Reducer.action`), except, with ``keep_merges``, one that
-    IF-MERGE may merge.
+    IF-MERGE may merge.  ``return_merge``: IF-MERGE may rejoin at a ``return``
+    (:func:`return_join`).
     """
-    r = Reducer(world, skills, alpha, mask, horizon, fuel, program.next_hole, cycles, noop_state, keep_merges)
+    r = Reducer(world, skills, alpha, mask, horizon, fuel, program.next_hole, cycles, noop_state, keep_merges,
+                return_merge)
     body, sig = r.seq(program.body)
     if sig == PRUNE:
         return Reduced(None, None, None, r.reward, r.steps, world)

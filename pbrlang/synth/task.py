@@ -103,6 +103,13 @@ class Task:
     most ceil(N ** widening) children; 0: all children first, as in §4.2."""
     noop_keeps_merges: bool = True
     """ACTION-NOOP spares a fresh action that IF-MERGE may merge (docs/synthesis.md)."""
+    restart_candidates: int = 0
+    """Restart an unsolved search from other training seeds after this many candidates,
+    doubling each time, within the time budget (0: one search; see
+    :func:`~pbrlang.synth.driver.run_attempts`)."""
+    return_merge: bool = False
+    """IF-MERGE may rejoin a solved branch at a later ``return`` (an extension; see
+    :attr:`~pbrlang.synth.complete.SearchConfig.return_merge`)."""
     mcts_backup: str = "mean"
     """PBR_Sket's R_u in UCT: ``mean`` of the q backed up through a node (§4.2) or
     their ``max`` (an extension, for sparse rewards)."""
@@ -206,6 +213,8 @@ _TYPES: dict[str, tuple[type, ...]] = {
     "prune_start_loops": (bool,),
     "nested_loops": (bool,),
     "noop_keeps_merges": (bool,),
+    "return_merge": (bool,),
+    "restart_candidates": (int,),
 }
 
 
@@ -274,8 +283,9 @@ def load_task(path: str | Path) -> Task:
     for k in ("train_seeds", "eval_seeds", "max_candidates", "sim_candidates", "mcts_batch"):
         if k in values and values[k] < 1:
             raise _err(path, source, k, f"{k!r} must be at least 1")
-    if values.get("max_loops", 0) < 0:
-        raise _err(path, source, "max_loops", "'max_loops' must be at least 0")
+    for k in ("max_loops", "restart_candidates"):
+        if values.get(k, 0) < 0:
+            raise _err(path, source, k, f"{k!r} must be at least 0")
     values.setdefault("name", Path(path).stem)
     return Task(path=path, **values)
 

@@ -105,6 +105,29 @@ def test_close_solved_ends_a_program_at_a_hole_reached_after_its_seed_is_solved(
     assert s.reduce(driver.sketch_program(walk + " ??C1", domain), 0).partial
 
 
+def test_return_merge_ends_a_solved_branch_at_the_return_after_it():
+    """Closing a solved hole in a pending conditional's body with ``skip`` finds no merge
+    point before a ``return`` (IF-MERGE-FAIL); with ``return_merge`` the branch rejoins
+    at that return, and the program ends where the seed is solved."""
+    from pbrlang.synth.program import Act, Hole, If, Program
+
+    domain, s = search(fourcorners(threshold=0.25))
+    walk = driver.sketch_program("while (frontIsClear()) { move(); } turnLeft(); while (frontIsClear()) { move(); }",
+                                 domain).body  # to a corner, facing its wall
+    branch = If((0, False), (Act("put", ("marker",)), Hole(1)), (), True, ((0, False),))  # not frontIsClear()
+    program = Program(walk + (branch, Act("return")), 2)
+    assert s.plain(Program(walk + (Act("put", ("marker",)),), 2), 0).reward == 0.25  # a corner marker: solved
+    assert s.reduce(program, 0).program is None  # pruned: put(marker) has nothing to rejoin
+    _, s = search(fourcorners(threshold=0.25, return_merge=True))
+    red = s.reduce(program, 0)
+    assert not red.partial and red.reward == 0.25
+    merged, ret = red.program.body[len(walk):]
+    assert type(merged) is If and not merged.pending and [a.name for a in merged.then] == ["put"]
+    assert merged.orelse == () and ret.name == "return" and ret.pre is not None
+    plain = s.plain(red.program, 0)  # Theorem 4.1 for the rewritten program
+    assert (plain.reward, plain.status, plain.steps) == (red.reward, red.status, red.steps)
+
+
 def test_validation_seeds_supply_counterexamples():
     task = Task(env="karel-stairclimber", sketch="??C1", name="s", validation_seeds=5)
     domain, s = search(task)
@@ -184,3 +207,28 @@ def test_finalize_drops_a_loop_whose_body_was_never_reached():
     from pbrlang.synth.program import Act, Hole, While
 
     assert finalize((While((2, True), (Hole(0),)), Act("move", ()))) == (Act("move", ()),)
+
+
+def test_restarts_search_afresh_with_doubling_candidate_budgets():
+    """``restart_candidates``: an unsolved attempt gives way to a fresh search from other
+    training seeds with twice the candidates; the record lists the attempts, and the same
+    run seed gives the same attempts and program."""
+    task = fourcorners(restart_candidates=4, time_budget_s=60, eval_seeds=10)
+    runs = [driver.synthesize(task, make("karel-fourcorners"), SKETCH, seed=2) for _ in range(2)]
+    rec = runs[0].record
+    attempts = rec["attempts"]
+    assert [a["seed"] for a in attempts] == [2 + driver.RESTART_STRIDE * k for k in range(len(attempts))]
+    assert len(attempts) > 1 and all(a["status"] == "budget" for a in attempts[:-1])
+    assert attempts[-1]["status"] == "solved" == rec["status"]
+    assert all(a["candidates"] < 4 << k + 1 for k, a in enumerate(attempts))  # within a batch of its limit
+    assert rec["candidates"] == sum(a["candidates"] for a in attempts)
+    assert rec["train_seeds"] == list(driver.train_seeds(task, attempts[-1]["seed"]))
+    n = len(attempts) - 1
+    assert driver.attempts_text(rec) == f" after {n} restarts (seeds {', '.join(str(a['seed']) for a in attempts)})"
+    def untimed(r):
+        return [{k: v for k, v in a.items() if k != "search_time_s"} for a in r.record["attempts"]]
+
+    assert untimed(runs[1]) == untimed(runs[0]) and runs[1].program_text == runs[0].program_text
+    plain = driver.synthesize(fourcorners(time_budget_s=60, eval_seeds=10), make("karel-fourcorners"), SKETCH, seed=2)
+    assert "attempts" not in plain.record and plain.record["status"] == "solved"
+    assert driver.attempts_text(plain.record) == ""

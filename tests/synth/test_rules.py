@@ -117,6 +117,24 @@ def test_if_merge_fail_without_a_merge_point():
     assert R.if_merge(cond, (Skip(),), (Act("move", (), state(), state()),)) is None
 
 
+def test_return_join_rejoins_a_finished_branch_at_the_return_after_it():
+    """The extension for a solved hole: S1 ends where the step is done, and S2 goes on to
+    a ``return``, so the branch rejoins there (IF-MERGE itself fails: return has no post)."""
+    cond = (FRONT, False)
+    s1 = (Act("turnLeft", (), state(), state(left=1)), Act("put", ("marker",), state(left=1), state(present=1)), Skip())
+    ret = Act("return", (), conj(front=1, present=0), None)
+    s2 = (Act("move", (), state(front=1), state()), ret, Act("turnRight"))
+    assert R.if_merge(cond, s1, s2) is None
+    out = R.return_join(cond, s1, s2, state(present=1))
+    branch, merged = out[:2]
+    assert branch == If(cond, s1[:2], s2[:1], False, (), None, merged.pre)  # if (b) {S1'} else {move}
+    assert merged.name == "return" and merged.pre == conj(front=1).join(state(present=1)) and merged.post is None
+    assert merged.pre.holds(state(present=1).value)  # the return then runs where S1 ended
+    assert out[2:] == (Act("turnRight"),)  # S2'' goes on after the return (dead code, as in S2)
+    assert R.return_join(cond, s1, s2[:1], state()) is None  # no return after the conditional
+    assert R.return_join(cond, s1[:2], s2, state()) is None  # S1 not completed with skip
+
+
 def test_if_erase_joins_the_common_action():
     pending = If((FRONT, False), (Act("move"), Hole(3)), (), True)
     s2 = (Act("move", (), state(front=1), state(front=1)),)

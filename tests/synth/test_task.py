@@ -55,6 +55,7 @@ def test_mcts_keys(tmp_path):
         ('env = "karel-harvester"\nmcts_batch = 0\n', ["'mcts_batch' must be at least 1"]),
         ('env = "karel-harvester"\nvalidation_env_args = 12\n', ["'validation_env_args' must be a table"]),
         ('env = "karel-harvester"\nmax_loops = -1\n', ["'max_loops' must be at least 0"]),
+        ('env = "karel-harvester"\nrestart_candidates = -5\n', ["t.toml:2:1", "'restart_candidates' must be at least 0"]),
         ('env = "karel-harvester"\nmcts_backup = "median"\n', ["t.toml:2:1", "'mcts_backup' must be \"mean\" or \"max\""]),
         ('env = "karel-harvester"\nmcts_stall = 0\n', ["t.toml:2:1", "'mcts_stall' must be in (0, 1]"]),
         ('env = "karel-harvester"\nnested_loops = 1\n', ["t.toml:2:1", "'nested_loops'"]),
