@@ -275,7 +275,7 @@ def run_attempts(task: Task, domain: Domain, sketch: str | None, seed: int, meth
             break
     result, extra = best
     status = result.status if result.status == "solved" else attempts[-1]["status"]
-    status = "budget" if status == "exhausted" else status  # later attempts were cut by the budget
+    status = "budget" if status == "exhausted" else status  # the loop goes on after an exhausted attempt while budget is left
     return dataclasses.replace(result, status=status, stats=total), {**extra, "attempts": attempts}
 
 
