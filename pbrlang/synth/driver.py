@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import json
+import operator
 import re
 import time
 from dataclasses import dataclass
@@ -254,9 +255,9 @@ def run_attempts(task: Task, domain: Domain, sketch: str | None, seed: int, meth
     best: tuple[ProgResult, dict] | None = None
     spent = 0
     for k in itertools.count():
-        left_time = None if task.time_budget_s is None else task.time_budget_s - (time.perf_counter() - start)
+        left_time = task.time_budget_s - (time.perf_counter() - start)
         left_cands = task.max_candidates - spent
-        if (left_time is not None and left_time <= 0) or left_cands <= 0:
+        if left_time <= 0 or left_cands <= 0:
             break
         limit = min(step << k, left_cands)
         attempt_task = dataclasses.replace(task, time_budget_s=left_time, max_candidates=limit)
@@ -264,9 +265,9 @@ def run_attempts(task: Task, domain: Domain, sketch: str | None, seed: int, meth
         result, extra = Search(attempt_task, domain, sketch, run_seed, method, workers).run(progress, should_stop)
         st = result.stats
         spent += st.candidates
-        for f in ("candidates", "evaluations", "steps", "pruned", "duplicates", "dead", "elapsed"):
-            setattr(total, f, getattr(total, f) + getattr(st, f))
-        total.queue_max = max(total.queue_max, st.queue_max)
+        for f in dataclasses.fields(total):
+            merge = max if f.name == "queue_max" else operator.add
+            setattr(total, f.name, merge(getattr(total, f.name), getattr(st, f.name)))
         attempts.append({"seed": run_seed, "status": result.status, "candidates": st.candidates,
                          "search_time_s": round(st.elapsed, 4), "train_reward": result.train_reward})
         if best is None or result.status == "solved" or result.train_reward > best[0].train_reward:
