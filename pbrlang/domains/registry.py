@@ -74,6 +74,8 @@ for _id, _cls, _summary in (
     ("minigrid-lockedroom-door", "LockedRoomFaceDoor", "MiniGrid LockedRoom, the key just picked up, until the agent faces the locked door (curriculum step)"),
     ("minigrid-lockedroom-unlock", "LockedRoomUnlock", "MiniGrid LockedRoom until the locked door is open (curriculum step)"),
     ("minigrid-unlockpickup", "UnlockPickup", "MiniGrid UnlockPickup: unlock the door, pick up the box"),
+    ("minigrid-unlockpickup-key", "UnlockPickupGetKey", "MiniGrid UnlockPickup until the key is picked up (DoorKey's key step in this layout)"),
+    ("minigrid-unlockpickup-door", "UnlockPickupFaceDoor", "MiniGrid UnlockPickup, key in hand, until the agent faces the locked door (DoorKey's door step in this layout)"),
     ("minigrid-unlockpickup-drop", "UnlockPickupDrop", "MiniGrid UnlockPickup from the unlocked door, key in hand, until the key is put down, facing the door (curriculum step)"),
     ("minigrid-unlockpickup-enter", "UnlockPickupEnter", "MiniGrid UnlockPickup from the unlocked door, key in hand, until the agent is in the box room, key put down and door shut (curriculum step)"),
 ):

@@ -49,6 +49,9 @@ class SearchConfig:
     validation_env_args: tuple[tuple[str, object], ...] = ()
     """Env args that differ for the validation worlds (e.g. ``(("size", 12),)``: check
     programs on larger worlds than they are trained on)."""
+    validation_envs: tuple[str, ...] = ()
+    """Other domain ids whose worlds from ``validation_seeds`` are checked after the
+    task's own (the same signature: e.g. a procedure's other layouts)."""
     threshold: float = 1.0
     lam: float = 0.04
     cost_only: bool = False
@@ -200,11 +203,14 @@ class PBRProg:
         self.mask = config.predicate_mask
         self.seeds: list[int] = list(config.train_seeds)
         self.seed_domains: list[tuple[Domain, Budget]] = [(domain, self.budget)] * len(self.seeds)
-        self.validation_domain = domain
+        own = domain
         if config.validation_env_args and domain.id:
-            self.validation_domain = make(domain.id, **{**domain.env_args, **dict(config.validation_env_args)})
-        self.validation_budget = config.budget.resolve(self.validation_domain.horizon)
-        self.validation = list(config.validation_seeds)
+            own = make(domain.id, **{**domain.env_args, **dict(config.validation_env_args)})
+        self.validation_domains = [(d, config.budget.resolve(d.horizon))
+                                   for d in (own, *(make(env) for env in config.validation_envs))]
+        """The validation worlds' domains and budgets: the task's, then ``validation_envs``."""
+        self.validation = [(seed, k) for k in range(len(self.validation_domains)) for seed in config.validation_seeds]
+        """Validation seeds still to check, with the index of their domain."""
         self.queue: list = []
         self._tiebreak = itertools.count()
         self.best = sketch
@@ -357,8 +363,9 @@ class PBRProg:
                         self.solved = True
                         self.best_reward = sum(rewards) / n
                         return
-                    self.seeds.append(counterexample)
-                    self.seed_domains.append((self.validation_domain, self.validation_budget))
+                    seed, k = counterexample
+                    self.seeds.append(seed)
+                    self.seed_domains.append(self.validation_domains[k])
                     n += 1
                     # EVALs over a different set of seeds do not compare: start the
                     # monotone bar again from the best program's EVAL over the new set
@@ -376,10 +383,10 @@ class PBRProg:
             self.push(red, self.i, r)
             return
 
-    def plain_seed(self, seed: int) -> Reduced:
-        """The best program's plain run from validation seed ``seed`` (in the validation worlds)."""
-        b = self.validation_budget
-        red = run_plain(self.best, self.validation_domain.reset(seed), self.skills, self.alpha, self.mask,
+    def plain_seed(self, seed: int, k: int = 0) -> Reduced:
+        """The best program's plain run from validation seed ``seed`` in validation domain ``k``."""
+        domain, b = self.validation_domains[k]
+        red = run_plain(self.best, domain.reset(seed), self.skills, self.alpha, self.mask,
                         b.horizon, b.fuel, cycles=self.cycles)
         self.stats.steps += red.steps
         return red
@@ -394,12 +401,13 @@ class PBRProg:
             return reward >= self.moved_on_reward - 1e-9
         return reward > self.moved_on_reward + 1e-9
 
-    def _counterexample(self) -> int | None:
-        """The first validation seed the best program does not solve (removed from the pool)."""
+    def _counterexample(self) -> tuple[int, int] | None:
+        """The first validation seed the best program does not solve, with its domain's
+        index (removed from the pool)."""
         while self.validation:
-            seed = self.validation.pop(0)
-            if self._reward(self.plain_seed(seed)) < self.config.threshold - 1e-9:
-                return seed
+            seed, k = self.validation.pop(0)
+            if self._reward(self.plain_seed(seed, k)) < self.config.threshold - 1e-9:
+                return seed, k
         return None
 
     # -- Algorithm 1 ----------------------------------------------------------------------

@@ -106,6 +106,8 @@ def verify(lib: Path, task: Task, seeds: int) -> tuple[str, float] | None:
     name, args = m.group(1), tuple(a.strip() for a in m.group(2).split(",") if a.strip())
     domain = make(task.env, **task.env_args)
     library = load_library(lib, domain.signature)
+    if name not in library.procedures:  # its file imports a procedure no longer there
+        return None
     program = library.link(A.Program(body=(A.Call(name, args),)))
     ev = SerialEvaluator().evaluate(program, domain, range(seeds), Budget(horizon=task.horizon))
     call = f"{name}({', '.join(args)})"
@@ -150,9 +152,11 @@ def run_curriculum(
         check_task(task, domain.signature)
         calls = [a for a in task.actions if a.split("(")[0] in domain.library.procedures]
         missing = sorted(set(task.procedures or ()) - set(domain.library.procedures))
+        stale = domain.library.broken.get(procedure_name(task))
         log(f"{head}: synthesizing with {len(domain.library.procedures)} library procedure(s)"
             + (f", offered as {', '.join(calls)}" if calls else ", none offered")
-            + (f"; not in the library (an earlier step unsolved?): {', '.join(missing)}" if missing else ""))
+            + (f"; not in the library (an earlier step unsolved?): {', '.join(missing)}" if missing else "")
+            + (f"; its old procedure imports {stale!r}, which is not in the library" if stale else ""))
         live, progress = display(task) if display is not None else (None, None)
         try:
             s = driver.synthesize(task, domain, task.sketch, seed, progress, should_stop=should_stop, workers=workers)

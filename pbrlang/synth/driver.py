@@ -138,6 +138,7 @@ def configure(task: Task, domain: Domain, seed: int) -> SearchConfig:
         train_seeds=train_seeds(task, seed),
         validation_seeds=validation_seeds(task, seed),
         validation_env_args=tuple(sorted(task.validation_env_args.items())),
+        validation_envs=task.validation_envs,
         threshold=task.threshold,
         lam=task.lam,
         cost_only=task.cost_only,
@@ -240,7 +241,7 @@ def run_attempts(task: Task, domain: Domain, sketch: str | None, seed: int, meth
 
     Attempt 0 is run ``seed``'s search with at most ``restart_candidates`` candidates;
     attempt k searches afresh from other training seeds (:data:`RESTART_STRIDE`) with
-    twice the previous attempt's candidates, until one is solved or the task's time or
+    ``restart_growth`` times the previous attempt's candidates, until one is solved or the task's time or
     candidate budget is spent.  The limits count candidates, so a run seed gives the same
     attempts and program on any machine, unless the time budget cuts the last one.  The
     result is the solved attempt's (else the best training reward's), with the counts of
@@ -259,7 +260,7 @@ def run_attempts(task: Task, domain: Domain, sketch: str | None, seed: int, meth
         left_cands = task.max_candidates - spent
         if left_time <= 0 or left_cands <= 0:
             break
-        limit = min(step << k, left_cands)
+        limit = min(int(step * task.restart_growth ** k), left_cands)
         attempt_task = dataclasses.replace(task, time_budget_s=left_time, max_candidates=limit)
         run_seed = seed + RESTART_STRIDE * k
         result, extra = Search(attempt_task, domain, sketch, run_seed, method, workers).run(progress, should_stop)

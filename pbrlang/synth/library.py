@@ -27,6 +27,9 @@ class Library:
     procedures: dict[str, A.ProcDef]
     files: dict[str, str]
     """Procedure name -> the file stem to ``import``."""
+    broken: dict[str, str] = dataclasses.field(default_factory=dict)
+    """File stem -> the missing import that keeps its procedures out (e.g. an earlier
+    curriculum step's procedure that was removed)."""
 
     def signature(self, base: Signature) -> Signature:
         """``base`` with every procedure added as a skill."""
@@ -51,20 +54,33 @@ class Library:
 
 
 def load_library(directory: str | Path, base: Signature) -> Library:
-    """Read every ``*.pbr`` in ``directory``; procedures need typed parameters."""
+    """Read every ``*.pbr`` in ``directory``; procedures need typed parameters.  A file
+    whose imports are not all there (directly or through another file) is left out and
+    listed in :attr:`Library.broken`."""
     directory = Path(directory)
     if not directory.is_dir():
         raise PbrError(Diagnostic("no such library directory", str(directory)))
+    parsed = {f.stem: parse(f.read_text(encoding="utf-8"), str(f)) for f in sorted(directory.glob("*.pbr"))}
+    broken: dict[str, str] = {}
+    changed = True
+    while changed:  # until no file imports a missing or broken one
+        changed = False
+        for stem, prog in parsed.items():
+            missing = next((i.path for i in prog.imports if i.path not in parsed or i.path in broken), None)
+            if stem not in broken and missing is not None:
+                broken[stem], changed = missing, True
     procedures: dict[str, A.ProcDef] = {}
     files: dict[str, str] = {}
-    for f in sorted(directory.glob("*.pbr")):
-        source = f.read_text(encoding="utf-8")
-        for p in parse(source, str(f)).procedures:
+    for stem, prog in parsed.items():
+        if stem in broken:
+            continue
+        for p in prog.procedures:
+            f = directory / f"{stem}.pbr"
             if any(par.type is None for par in p.params):
                 raise PbrError(Diagnostic(f"library procedure {p.name!r} needs typed parameters "
                                           f"to be an action (e.g. o1: Marker)", str(f)))
             if p.name in procedures or base.skill(p.name):
                 raise PbrError(Diagnostic(f"library procedure {p.name!r} is defined twice or shadows a skill", str(f)))
             procedures[p.name] = p
-            files[p.name] = f.stem
-    return Library(directory, procedures, files)
+            files[p.name] = stem
+    return Library(directory, procedures, files, broken)

@@ -28,6 +28,7 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
+from pbrlang.domains.base import UnknownDomain, make
 from pbrlang.lang.errors import Diagnostic, PbrError
 from pbrlang.lang.signature import Signature
 
@@ -67,6 +68,10 @@ class Task:
     validation_env_args: dict[str, Any] = field(default_factory=dict)
     """Env args that differ for the validation worlds, e.g. ``{size = 12}``: programs are
     checked (and counterexamples trained on) in larger worlds than the training seeds'."""
+    validation_envs: tuple[str, ...] = ()
+    """Other domains (ids, default settings, the same signature) that each add
+    ``validation_seeds`` validation worlds, checked after the task's own: a procedure that
+    a later task calls in another layout is validated there too."""
     eval_seeds: int = 1000
     """Seeds 0..eval_seeds-1 on which the final program is evaluated."""
     lam: float = 0.04
@@ -107,6 +112,9 @@ class Task:
     """Restart an unsolved search from other training seeds after this many candidates,
     doubling each time, within the time budget (0: one search; see
     :func:`~pbrlang.synth.driver.run_attempts`)."""
+    restart_growth: float = 2.0
+    """The factor by which each restart's candidate budget grows (1: equal attempts, for
+    a step whose search either finishes quickly or stalls, whatever the training seeds)."""
     return_merge: bool = False
     """IF-MERGE may rejoin a solved branch at a later ``return`` (an extension; see
     :attr:`~pbrlang.synth.complete.SearchConfig.return_merge`)."""
@@ -194,6 +202,7 @@ _TYPES: dict[str, tuple[type, ...]] = {
     "eval_seeds": (int,),
     "validation_seeds": (int,),
     "validation_env_args": (dict,),
+    "validation_envs": (list,),
     "lam": (int, float),
     "eval_scope": (str,),
     "cost_only": (bool,),
@@ -215,6 +224,7 @@ _TYPES: dict[str, tuple[type, ...]] = {
     "noop_keeps_merges": (bool,),
     "return_merge": (bool,),
     "restart_candidates": (int,),
+    "restart_growth": (int, float),
 }
 
 
@@ -262,6 +272,10 @@ def load_task(path: str | Path) -> Task:
             if not all(isinstance(v, str) and v.isidentifier() for v in value):
                 raise _err(path, source, key, f"{key!r} must be a list of procedure names")
             value = tuple(value)
+        if name == "validation_envs":
+            if not all(isinstance(v, str) for v in value):
+                raise _err(path, source, key, f"{key!r} must be a list of domain ids")
+            value = tuple(value)
         if name in ("predicates", "actions"):
             if not all(isinstance(v, str) for v in value):
                 raise _err(path, source, key, f"{key!r} must be a list of strings")
@@ -283,6 +297,8 @@ def load_task(path: str | Path) -> Task:
     for k in ("train_seeds", "eval_seeds", "max_candidates", "sim_candidates", "mcts_batch"):
         if k in values and values[k] < 1:
             raise _err(path, source, k, f"{k!r} must be at least 1")
+    if values.get("restart_growth", 2.0) < 1:
+        raise _err(path, source, "restart_growth", "'restart_growth' must be at least 1 (each restart as large or larger)")
     for k in ("max_loops", "restart_candidates"):
         if values.get(k, 0) < 0:
             raise _err(path, source, k, f"{k!r} must be at least 0")
@@ -291,8 +307,18 @@ def load_task(path: str | Path) -> Task:
 
 
 def check_task(task: Task, sig: Signature) -> None:
-    """Every predicate and action the task names must exist in the domain, with the right objects."""
+    """Every predicate and action the task names must exist in the domain, with the right
+    objects; every validation domain must exist and share the domain's signature."""
     source = Path(task.path).read_text(encoding="utf-8") if task.path and Path(task.path).exists() else ""
+    for env in task.validation_envs:
+        try:
+            other = make(env)
+        except UnknownDomain:
+            raise _err(task.path, source, "validation_envs", f"unknown domain {env!r} in 'validation_envs'",
+                       "see `pbrlang envs`") from None
+        if other.signature != sig:
+            raise _err(task.path, source, "validation_envs",
+                       f"{env!r} in 'validation_envs' has another signature than {task.env}")
     ground_p = sig.ground_predicates()
     for spec in task.predicates or ():
         name, args = _split_call(spec)

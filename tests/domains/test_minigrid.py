@@ -15,7 +15,7 @@ IDS = ["minigrid-findobject", "minigrid-crossing", "minigrid-lavacrossing", "min
        "minigrid-unlockpickup-drop", "minigrid-unlockpickup-enter", "minigrid-lockedroom-look", "minigrid-lockedroom-back",
        "minigrid-lockedroom-visit", "minigrid-lockedroom-corner", "minigrid-lockedroom-start", "minigrid-lockedroom-next",
        "minigrid-lockedroom-leave", "minigrid-lockedroom-out", "minigrid-lockedroom-find", "minigrid-lockedroom-door",
-       "minigrid-lockedroom-goal"]
+       "minigrid-lockedroom-goal", "minigrid-unlockpickup-key", "minigrid-unlockpickup-door"]
 
 
 def place(world, pos, direction):
@@ -274,6 +274,22 @@ def test_subgoal_tasks_end_on_picking_up_the_key_or_opening_the_locked_door():
     assert door_task.skill("turnRight")(w) == 0.0 and not w.success  # facing west
     place(w, (dx - 1, dy), 1)
     assert door_task.skill("turnLeft")(w) == 1.0 and w.success and not w.done  # facing it (east)
+
+
+def test_the_unlockpickup_key_and_door_worlds_are_doorkeys_steps_in_its_layout():
+    """The validation worlds of DoorKey's key and door steps (``validation_envs``)."""
+    key_task, door_task = make("minigrid-unlockpickup-key"), make("minigrid-unlockpickup-door")
+    w = key_task.reset(3)
+    assert w.snapshot() == make("minigrid-unlockpickup").reset(3).snapshot()  # UnlockPickup's own worlds
+    kx, ky = find(w, "key")
+    place(w, (kx - 1, ky), 0) if w.env.grid.get(kx - 1, ky) is None else place(w, (kx + 1, ky), 2)
+    assert key_task.skill("pickUp")(w, "key") == 1.0 and w.success and not w.done  # the box is not the subgoal
+    w = door_task.reset(3)
+    assert w.env.carrying.type == "key" and not any(o is not None and o.type == "key" for o in w.env.grid.grid)
+    dx, dy = find(w, "door")
+    place(w, (dx - 1, dy), 1)  # before the door, facing south
+    assert door_task.skill("turnLeft")(w) == 1.0 and w.success and not w.done  # facing it (east)
+    assert door_task.signature == make("minigrid-doorkey-door").signature
 
 
 def _act(task, world, names):

@@ -132,10 +132,29 @@ def test_validation_seeds_supply_counterexamples():
     task = Task(env="karel-stairclimber", sketch="??C1", name="s", validation_seeds=5)
     domain, s = search(task)
     s.best = driver.sketch_program("turnLeft(); move(); turnRight(); move();", domain)
-    solved = {seed for seed in s.validation if s._reward(s.plain_seed(seed)) >= 1.0}
-    expected = next(seed for seed in list(s.validation) if seed not in solved)
-    assert s._counterexample() == expected
-    assert expected not in s.validation  # each validation seed is used once
+    solved = {seed for seed, _ in s.validation if s._reward(s.plain_seed(seed)) >= 1.0}
+    expected = next(seed for seed, _ in list(s.validation) if seed not in solved)
+    assert s._counterexample() == (expected, 0)
+    assert (expected, 0) not in s.validation  # each validation seed is used once
+
+
+def test_validation_envs_add_worlds_of_other_domains_after_the_tasks_own():
+    """``validation_envs``: each listed domain adds the validation seeds' worlds, checked
+    after the task's own; a counterexample there trains in that domain's world."""
+    task = Task(env="karel-stairclimber", sketch="??C1", name="s", validation_seeds=3, validation_envs=("karel-maze",))
+    domain, s = search(task)
+    own = [seed for seed, _ in s.validation[:3]]
+    assert s.validation == [(seed, 0) for seed in own] + [(seed, 1) for seed in own]
+    assert s.validation_domains[1][0].id == "karel-maze"
+    s.best = driver.sketch_program("turnLeft(); move(); turnRight(); move();", domain)
+    s.validation = s.validation[3:]  # as if the task's own worlds had all passed
+    s.per_seed = lambda program: [1.0] * len(s.seeds)
+    s.i = n = len(s.seeds)
+    s._advance()
+    assert s.seeds[n] == own[0] and s.seed_domains[n][0].id == "karel-maze" and s.i == n
+    maze = make("karel-maze")
+    assert domain.render_text(s._start(n)[0]) == maze.render_text(maze.reset(own[0]))
+    assert domain.render_text(s._start(0)[0]) != maze.render_text(maze.reset(s.seeds[0]))
 
 
 def _search_trace(task_file: str, seed: int, budget: int, **config):
@@ -178,13 +197,14 @@ def test_validation_worlds_can_be_larger_than_training_worlds():
     assert task.validation_env_args == {"size": 12}
     domain = make(task.env)
     s = PBRProg(domain, driver.sketch_program(task.sketch, domain), driver.configure(task, domain, 0))
-    assert s.validation_domain.env_args["size"] == 12 and s.validation_budget.horizon > s.budget.horizon
+    validation, budget = s.validation_domains[0]
+    assert len(s.validation_domains) == 1 and validation.env_args["size"] == 12 and budget.horizon > s.budget.horizon
     s.best = driver.sketch_program("while (frontIsClear()) { pickUp(marker); move(); }", domain)
     s.per_seed = lambda program: [1.0] * len(s.seeds)  # as if it solved every training seed
     s.i = len(s.seeds)
     s._advance()  # lines 4-7: the validation worlds supply a counterexample
     extra = s.seed_domains[5:]
-    assert len(extra) == 1 and extra[0][0] is s.validation_domain and s.i == 5
+    assert len(extra) == 1 and extra[0][0] is validation and s.i == 5
     assert s._start(5)[0].height == 12 and s._start(0)[0].height == 8
 
 
@@ -229,6 +249,11 @@ def test_restarts_search_afresh_with_doubling_candidate_budgets():
         return [{k: v for k, v in a.items() if k != "search_time_s"} for a in r.record["attempts"]]
 
     assert untimed(runs[1]) == untimed(runs[0]) and runs[1].program_text == runs[0].program_text
+    # restart_growth = 1: every attempt gets the same limit (here too small: the time budget ends it)
+    flat = driver.synthesize(fourcorners(restart_candidates=8, restart_growth=1, time_budget_s=2, eval_seeds=10),
+                             make("karel-fourcorners"), SKETCH, seed=2).record
+    assert flat["status"] == "budget" and len(flat["attempts"]) > 5
+    assert all(8 <= a["candidates"] < 16 for a in flat["attempts"])
     plain = driver.synthesize(fourcorners(time_budget_s=60, eval_seeds=10), make("karel-fourcorners"), SKETCH, seed=2)
     assert "attempts" not in plain.record and plain.record["status"] == "solved"
     assert driver.attempts_text(plain.record) == ""

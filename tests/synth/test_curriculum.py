@@ -45,6 +45,14 @@ def test_curriculum_lifts_calls_and_resumes(tmp_path):
     again = pbr("synth", cur, "--json", "--workers", "1")
     assert [s["status"] for s in json.loads(again.stdout)] == ["skipped", "skipped"]
     assert "still solves it" in again.stderr
+    # a procedure whose import is gone no longer verifies (it is synthesized again, not a crash)
+    from pbrlang.synth.curriculum import verify
+    from pbrlang.synth.task import load_task
+
+    (lib / "corners.pbr").rename(tmp_path / "corners.pbr")
+    assert verify(lib, load_task(tmp_path / "b.toml"), 20) is None
+    (tmp_path / "corners.pbr").rename(lib / "corners.pbr")
+    assert verify(lib, load_task(tmp_path / "b.toml"), 20) == ("corners_again(marker)", 1.0)
     # a task file naming the library is offered its procedures outside a curriculum too,
     # even with an explicit action list
     (tmp_path / "direct.toml").write_text(STEP2.replace('name = "corners-again"', 'name = "direct"')

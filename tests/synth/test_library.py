@@ -66,6 +66,18 @@ def test_synth_cli_writes_a_program_that_runs_with_its_library(task_dir):
     assert json.loads(run.stdout)["mean_reward"] == 1.0
 
 
+def test_a_library_file_with_a_missing_import_is_left_out(tmp_path):
+    from pbrlang.domains.base import make
+    from pbrlang.synth.library import load_library
+
+    files = {"a": "def a(o1: Marker) { move(); }\n", "b": 'import "a";\ndef b(o1: Marker) { a(o1); }\n',
+             "c": 'import "gone";\ndef c(o1: Marker) { gone(o1); }\n', "d": 'import "c";\ndef d(o1: Marker) { c(o1); }\n'}
+    for stem, text in files.items():
+        (tmp_path / f"{stem}.pbr").write_text(text)
+    lib = load_library(tmp_path, make("karel-fourcorners").signature)
+    assert sorted(lib.procedures) == ["a", "b"] and lib.broken == {"c": "gone", "d": "c"}
+
+
 def test_bad_library(tmp_path):
     (tmp_path / "t.toml").write_text('env = "karel-cleanhouse"\nlibrary = "nolib"\nsketch = "??C"\n')
     r = pbr("synth", tmp_path / "t.toml")

@@ -56,6 +56,8 @@ def test_mcts_keys(tmp_path):
         ('env = "karel-harvester"\nvalidation_env_args = 12\n', ["'validation_env_args' must be a table"]),
         ('env = "karel-harvester"\nmax_loops = -1\n', ["'max_loops' must be at least 0"]),
         ('env = "karel-harvester"\nrestart_candidates = -5\n', ["t.toml:2:1", "'restart_candidates' must be at least 0"]),
+        ('env = "karel-harvester"\nvalidation_envs = [1]\n', ["t.toml:2:1", "'validation_envs' must be a list of domain ids"]),
+        ('env = "karel-harvester"\nrestart_growth = 0.5\n', ["t.toml:2:1", "'restart_growth' must be at least 1"]),
         ('env = "karel-harvester"\nmcts_backup = "median"\n', ["t.toml:2:1", "'mcts_backup' must be \"mean\" or \"max\""]),
         ('env = "karel-harvester"\nmcts_stall = 0\n', ["t.toml:2:1", "'mcts_stall' must be in (0, 1]"]),
         ('env = "karel-harvester"\nnested_loops = 1\n', ["t.toml:2:1", "'nested_loops'"]),
@@ -91,3 +93,16 @@ def test_shipped_task_files_load():
     for f in files:
         task = load_task(f)
         check_task(task, make(task.env, **task.env_args).signature)
+
+
+def test_validation_envs_must_exist_and_share_the_signature(tmp_path):
+    sig = make("karel-harvester").signature
+    task = load_task(write(tmp_path, 'env = "karel-harvester"\nvalidation_envs = ["karel-maze"]\n'))
+    assert task.validation_envs == ("karel-maze",)
+    check_task(task, sig)
+    for env, message in (("karel-nowhere", "unknown domain 'karel-nowhere'"),
+                         ("minigrid-doorkey", "has another signature than karel-harvester")):
+        task = load_task(write(tmp_path, f'env = "karel-harvester"\nvalidation_envs = ["{env}"]\n'))
+        with pytest.raises(PbrError) as e:
+            check_task(task, sig)
+        assert message in e.value.render() and "t.toml:2:1" in e.value.render()

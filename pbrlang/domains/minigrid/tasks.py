@@ -562,9 +562,14 @@ class DoorKeyFaceDoor(DoorKey):
     SUBGOAL = "door"
 
     def prepare(self, env) -> None:
-        for i, obj in enumerate(env.grid.grid):
-            if obj is not None and obj.type == "key":
-                _carry(env, i)
+        _carry_key(env)
+
+
+def _carry_key(env) -> None:
+    """Put the (one) key on the grid into the agent's hand."""
+    for i, obj in enumerate(env.grid.grid):
+        if obj is not None and obj.type == "key":
+            _carry(env, i)
 
 
 class DoorKeyUnlock(DoorKey):
@@ -855,6 +860,24 @@ class UnlockPickup(MiniGridTask):
                                   max_steps=max_steps or 8 * room_size**2)
 
         return Env()
+
+
+class UnlockPickupGetKey(UnlockPickup):
+    """UnlockPickup up to picking up the key: DoorKey's key step in UnlockPickup's layout
+    (the validation worlds of ``tasks/minigrid/doorkey-key.toml``)."""
+
+    SUBGOAL = "key"
+
+
+class UnlockPickupFaceDoor(UnlockPickup):
+    """UnlockPickup with the key already in hand, up to facing the locked door: DoorKey's
+    door step in UnlockPickup's layout (the validation worlds of
+    ``tasks/minigrid/doorkey-door.toml``)."""
+
+    SUBGOAL = "door"
+
+    def prepare(self, env) -> None:
+        _carry_key(env)
 
 
 class UnlockPickupDrop(UnlockPickup):
