@@ -86,6 +86,12 @@ class SearchConfig:
     rejoins at the first ``return`` after its pending conditional instead (an
     extension, :func:`~pbrlang.synth.rules.return_join`): the step is done there, and
     ``if (b) {S1'} else {S2'}; return`` ends it on both paths.  Off: pruned, as in §4.1."""
+    plain_pass: bool = False
+    """Lines 4-7 also move on when REDUCE adds a conditional (ACTION-LAZYBRANCH) but the
+    best program's plain run (Fig. 8) already solves the seed (an extension): the new
+    state was off the inferred preconditions, yet nothing needs to change there.  Most
+    useful before library calls, whose inferred preconditions are the few states the
+    earlier seeds called them in, while the procedure works from many more."""
     skip_cycles: bool = True
     """Skip the rounds of a loop that has come back to an earlier state (exact: see
     :class:`~pbrlang.synth.rules.CycleWatch`); off runs every iteration."""
@@ -211,6 +217,8 @@ class PBRProg:
         """The validation worlds' domains and budgets: the task's, then ``validation_envs``."""
         self.validation = [(seed, k) for k in range(len(self.validation_domains)) for seed in config.validation_seeds]
         """Validation seeds still to check, with the index of their domain."""
+        self.passed: list[tuple[int, int]] = []
+        """Validation seeds an earlier best program passed (see :meth:`_counterexample`)."""
         self.queue: list = []
         self._tiebreak = itertools.count()
         self.best = sketch
@@ -251,6 +259,10 @@ class PBRProg:
             closed = Program(replace_hole(red.program.body, red.hole, (Skip(),)), red.program.next_hole)
             return self.reduce(closed, seed_index, True)
         return red
+
+    def _plain_solves(self, program: Program, seed_index: int) -> bool:
+        red = self.plain(program, seed_index)
+        return not red.partial and self._reward(red) >= self.config.threshold - 1e-9
 
     def plain(self, program: Program, seed_index: int, transparent: bool = False) -> Reduced:
         world, b = self._start(seed_index)
@@ -380,6 +392,9 @@ class PBRProg:
                 self.best = red.program
                 self.i += 1
                 continue
+            if self.config.plain_pass and red.partial and self._plain_solves(self.best, self.i):
+                self.i += 1
+                continue
             self.push(red, self.i, r)
             return
 
@@ -403,11 +418,17 @@ class PBRProg:
 
     def _counterexample(self) -> tuple[int, int] | None:
         """The first validation seed the best program does not solve, with its domain's
-        index (removed from the pool)."""
-        while self.validation:
-            seed, k = self.validation.pop(0)
-            if self._reward(self.plain_seed(seed, k)) < self.config.threshold - 1e-9:
-                return seed, k
+        index (removed from the pool).  The seeds left in the pool come first; once they
+        all pass, those that earlier best programs passed are checked again, so a
+        program is only accepted if it passes every validation seed."""
+        earlier, self.passed = self.passed, []
+        for pool in (self.validation, earlier):
+            while pool:
+                item = pool.pop(0)
+                if self._reward(self.plain_seed(*item)) < self.config.threshold - 1e-9:
+                    self.passed.extend(earlier)
+                    return item
+                self.passed.append(item)
         return None
 
     # -- Algorithm 1 ----------------------------------------------------------------------

@@ -85,8 +85,13 @@ class StepResult:
 
 
 def _with_library(task: Task, lib: Path, domain) -> Task:
-    """The task with the library directory ``lib`` and its procedures among the actions."""
-    return driver.offer_library(with_overrides(task, library=str(lib.resolve())), domain)
+    """The task with the library directory ``lib`` and its procedures among the actions,
+    but for the task's own procedure (left from an earlier run) and those that call it."""
+    task = with_overrides(task, library=str(lib.resolve()))
+    library = driver.prepare(task, domain)
+    own = library.callers(procedure_name(task))
+    offered = library.procedures if task.procedures is None else task.procedures
+    return driver.offer_library(dataclasses.replace(task, procedures=tuple(p for p in offered if p not in own)), domain)
 
 
 def procedure_name(task: Task) -> str:

@@ -147,6 +147,7 @@ def configure(task: Task, domain: Domain, seed: int) -> SearchConfig:
         eval_scope=task.eval_scope,
         noop_keeps_merges=task.noop_keeps_merges,
         return_merge=task.return_merge,
+        plain_pass=task.plain_pass,
     )
 
 

@@ -118,6 +118,9 @@ class Task:
     return_merge: bool = False
     """IF-MERGE may rejoin a solved branch at a later ``return`` (an extension; see
     :attr:`~pbrlang.synth.complete.SearchConfig.return_merge`)."""
+    plain_pass: bool = False
+    """Move on from a seed the best program's plain run solves even where REDUCE adds a
+    conditional (an extension; see :attr:`~pbrlang.synth.complete.SearchConfig.plain_pass`)."""
     mcts_backup: str = "mean"
     """PBR_Sket's R_u in UCT: ``mean`` of the q backed up through a node (§4.2) or
     their ``max`` (an extension, for sparse rewards)."""
@@ -223,6 +226,7 @@ _TYPES: dict[str, tuple[type, ...]] = {
     "nested_loops": (bool,),
     "noop_keeps_merges": (bool,),
     "return_merge": (bool,),
+    "plain_pass": (bool,),
     "restart_candidates": (int,),
     "restart_growth": (int, float),
 }
@@ -308,7 +312,8 @@ def load_task(path: str | Path) -> Task:
 
 def check_task(task: Task, sig: Signature) -> None:
     """Every predicate and action the task names must exist in the domain, with the right
-    objects; every validation domain must exist and share the domain's signature."""
+    objects; every validation domain must exist and share the domain's own signature
+    (``sig`` may add library procedures)."""
     source = Path(task.path).read_text(encoding="utf-8") if task.path and Path(task.path).exists() else ""
     for env in task.validation_envs:
         try:
@@ -316,7 +321,7 @@ def check_task(task: Task, sig: Signature) -> None:
         except UnknownDomain:
             raise _err(task.path, source, "validation_envs", f"unknown domain {env!r} in 'validation_envs'",
                        "see `pbrlang envs`") from None
-        if other.signature != sig:
+        if other.signature != make(task.env).signature:
             raise _err(task.path, source, "validation_envs",
                        f"{env!r} in 'validation_envs' has another signature than {task.env}")
     ground_p = sig.ground_predicates()

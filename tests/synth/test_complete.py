@@ -257,3 +257,36 @@ def test_restarts_search_afresh_with_doubling_candidate_budgets():
     plain = driver.synthesize(fourcorners(time_budget_s=60, eval_seeds=10), make("karel-fourcorners"), SKETCH, seed=2)
     assert "attempts" not in plain.record and plain.record["status"] == "solved"
     assert driver.attempts_text(plain.record) == ""
+
+
+def test_plain_pass_moves_on_from_seeds_the_plain_run_solves():
+    """``plain_pass``: the program of Fig. 15 solves every seed by the plain semantics,
+    though REDUCE on it adds a conditional where a loop round meets a new state; lines
+    4-7 then move on instead of searching there."""
+    text = "while (not present(marker)) { if (not frontIsClear()) { put(marker); turnLeft(); } move(); }"
+    for plain_pass, solved in ((False, False), (True, True)):
+        domain, s = search(fourcorners(plain_pass=plain_pass))
+        s.best = driver.sketch_program(text, domain)
+        assert s.reduce(s.best, 0).partial  # ACTION-LAZYBRANCH on the first seed already
+        s._advance()
+        assert s.solved is solved and s.i == (len(s.seeds) if solved else 0)
+        assert (len(s.queue) == 0) is solved  # without it the conditional's program is queued
+
+
+def test_a_program_is_accepted_only_if_it_passes_every_validation_seed():
+    """Validation seeds an earlier best program passed are checked again once the pool
+    is used up: the accepted program passes all of them."""
+    task = Task(env="karel-stairclimber", sketch="??C1", name="s", validation_seeds=6)
+    domain, s = search(task)
+    s.best = driver.sketch_program("turnLeft(); move(); turnRight(); move();", domain)
+    fails = {seed for seed, _ in s.validation if s._reward(s.plain_seed(seed)) < 1.0}
+    first = next(seed for seed, _ in s.validation if seed in fails)
+    s.passed = [item for item in s.validation if item[0] != first]  # as if an earlier program passed them
+    s.validation = [(first, 0)]
+    assert s._counterexample() == (first, 0)
+    again = s._counterexample()  # the pool is empty: the earlier passes are checked again
+    assert again is not None and again[0] in fails and again not in s.passed
+    s.best = driver.sketch_program("while (not present(marker)) { turnLeft(); move(); turnRight(); move(); }", domain)
+    while (item := s._counterexample()) is not None:
+        assert s._reward(s.plain_seed(*item)) < 1.0
+    assert s.validation == [] and all(s._reward(s.plain_seed(*item)) >= 1.0 for item in s.passed)

@@ -53,6 +53,14 @@ def test_curriculum_lifts_calls_and_resumes(tmp_path):
     assert verify(lib, load_task(tmp_path / "b.toml"), 20) is None
     (tmp_path / "corners.pbr").rename(lib / "corners.pbr")
     assert verify(lib, load_task(tmp_path / "b.toml"), 20) == ("corners_again(marker)", 1.0)
+    # synthesized again (its old procedure no longer verifying), a step is not offered that
+    # procedure, nor any that calls it: lifted, its program would call itself
+    from pbrlang.domains.base import make
+    from pbrlang.synth.curriculum import _with_library
+
+    for name, expect in (("b.toml", {"corners(marker)"}), ("a.toml", set())):
+        offered = _with_library(load_task(tmp_path / name), lib, make("karel-fourcorners"))
+        assert {a for a in offered.actions if a.startswith("corners")} == expect
     # a task file naming the library is offered its procedures outside a curriculum too,
     # even with an explicit action list
     (tmp_path / "direct.toml").write_text(STEP2.replace('name = "corners-again"', 'name = "direct"')

@@ -76,6 +76,9 @@ def test_a_library_file_with_a_missing_import_is_left_out(tmp_path):
         (tmp_path / f"{stem}.pbr").write_text(text)
     lib = load_library(tmp_path, make("karel-fourcorners").signature)
     assert sorted(lib.procedures) == ["a", "b"] and lib.broken == {"c": "gone", "d": "c"}
+    (tmp_path / "gone.pbr").write_text("def gone(o1: Marker) { if (frontIsClear()) { while (frontIsClear()) { b(o1); } } }\n")
+    lib = load_library(tmp_path, make("karel-fourcorners").signature)
+    assert lib.callers("a") == {"a", "b", "gone", "c", "d"} and lib.callers("d") == {"d"}
 
 
 def test_bad_library(tmp_path):

@@ -4,6 +4,7 @@ import pytest
 
 from pbrlang.domains.base import make
 from pbrlang.lang.errors import PbrError
+from pbrlang.lang.signature import Signature, SkillSig
 from pbrlang.synth.task import Task, check_task, load_task
 
 GOOD = """
@@ -100,6 +101,7 @@ def test_validation_envs_must_exist_and_share_the_signature(tmp_path):
     task = load_task(write(tmp_path, 'env = "karel-harvester"\nvalidation_envs = ["karel-maze"]\n'))
     assert task.validation_envs == ("karel-maze",)
     check_task(task, sig)
+    check_task(task, Signature(sig.types, sig.predicates, sig.skills + (SkillSig("proc_1"),)))  # a library's
     for env, message in (("karel-nowhere", "unknown domain 'karel-nowhere'"),
                          ("minigrid-doorkey", "has another signature than karel-harvester")):
         task = load_task(write(tmp_path, f'env = "karel-harvester"\nvalidation_envs = ["{env}"]\n'))
