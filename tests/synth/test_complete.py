@@ -253,7 +253,8 @@ def test_restarts_search_afresh_with_doubling_candidate_budgets():
     flat = driver.synthesize(fourcorners(restart_candidates=8, restart_growth=1, time_budget_s=2, eval_seeds=10),
                              make("karel-fourcorners"), SKETCH, seed=2).record
     assert flat["status"] == "budget" and len(flat["attempts"]) > 5
-    assert all(8 <= a["candidates"] < 16 for a in flat["attempts"])
+    *full, last = flat["attempts"]  # the time budget may cut the last one short
+    assert all(8 <= a["candidates"] < 16 for a in full) and last["candidates"] < 16
     plain = driver.synthesize(fourcorners(time_budget_s=60, eval_seeds=10), make("karel-fourcorners"), SKETCH, seed=2)
     assert "attempts" not in plain.record and plain.record["status"] == "solved"
     assert driver.attempts_text(plain.record) == ""
