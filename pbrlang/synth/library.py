@@ -14,6 +14,7 @@ from pathlib import Path
 
 from pbrlang.lang import ast as A
 from pbrlang.lang.errors import Diagnostic, PbrError
+from pbrlang.lang.loader import resolve_import
 from pbrlang.lang.parser import parse
 from pbrlang.lang.signature import Signature, SkillSig
 from pbrlang.synth.lift import bind
@@ -85,13 +86,22 @@ def load_library(directory: str | Path, base: Signature) -> Library:
         raise PbrError(Diagnostic("no such library directory", str(directory)))
     parsed = {f.stem: parse(f.read_text(encoding="utf-8"), str(f)) for f in sorted(directory.glob("*.pbr"))}
     broken: dict[str, str] = {}
+
+    def missing(imp: A.Import) -> bool:
+        """Whether the import names no file, as the loader resolves it, or a broken one."""
+        try:
+            target = resolve_import(imp.path, directory)
+        except ValueError:
+            return True
+        return not target.is_file() or target.stem in broken
+
     changed = True
     while changed:  # until no file imports a missing or broken one
         changed = False
         for stem, prog in parsed.items():
-            missing = next((i.path for i in prog.imports if i.path not in parsed or i.path in broken), None)
-            if stem not in broken and missing is not None:
-                broken[stem], changed = missing, True
+            gone = next((i.path for i in prog.imports if missing(i)), None)
+            if stem not in broken and gone is not None:
+                broken[stem], changed = gone, True
     procedures: dict[str, A.ProcDef] = {}
     files: dict[str, str] = {}
     for stem, prog in parsed.items():

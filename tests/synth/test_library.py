@@ -71,14 +71,15 @@ def test_a_library_file_with_a_missing_import_is_left_out(tmp_path):
     from pbrlang.synth.library import load_library
 
     files = {"a": "def a(o1: Marker) { move(); }\n", "b": 'import "a";\ndef b(o1: Marker) { a(o1); }\n',
-             "c": 'import "gone";\ndef c(o1: Marker) { gone(o1); }\n', "d": 'import "c";\ndef d(o1: Marker) { c(o1); }\n'}
+             "c": 'import "gone";\ndef c(o1: Marker) { gone(o1); }\n', "d": 'import "c";\ndef d(o1: Marker) { c(o1); }\n',
+             "e": 'import "a.pbr";\ndef e(o1: Marker) { a(o1); }\n'}  # an import as the loader also reads it
     for stem, text in files.items():
         (tmp_path / f"{stem}.pbr").write_text(text)
     lib = load_library(tmp_path, make("karel-fourcorners").signature)
-    assert sorted(lib.procedures) == ["a", "b"] and lib.broken == {"c": "gone", "d": "c"}
+    assert sorted(lib.procedures) == ["a", "b", "e"] and lib.broken == {"c": "gone", "d": "c"}
     (tmp_path / "gone.pbr").write_text("def gone(o1: Marker) { if (frontIsClear()) { while (frontIsClear()) { b(o1); } } }\n")
     lib = load_library(tmp_path, make("karel-fourcorners").signature)
-    assert lib.callers("a") == {"a", "b", "gone", "c", "d"} and lib.callers("d") == {"d"}
+    assert lib.callers("a") == {"a", "b", "e", "gone", "c", "d"} and lib.callers("d") == {"d"}
 
 
 def test_bad_library(tmp_path):
