@@ -49,6 +49,7 @@ LARGER_SEEDS = 1000
 SCRATCH_OVERRIDES = {  # task-file keys a run without the curriculum needs, by task name
     "lockedroom": {"max_loops": 2},  # its curriculum step is a straight line of two calls
 }
+PARTS = ("curriculum", "scratch", "larger")
 KEEP = ("task", "env", "status", "search_time_s", "wall_time_s", "candidates", "train_reward", "eval_seeds",
         "eval_reward", "eval_std", "eval_raw_reward", "sketch_found", "mcts_iterations", "program", "seed")
 
@@ -63,6 +64,16 @@ class MiniGridBench:
     out: Path
     scratch_tasks: tuple[str, ...] = FIG20
     curriculum: Path = CURRICULUM
+    run_trials: tuple[int, ...] | None = None
+    """The trials to run (None: all of ``0..trials-1``); the tables cover every trial in the JSON."""
+    parts: tuple[str, ...] = PARTS
+    """The parts to run; the others are only rendered from what the JSON holds."""
+
+    def runs(self, part: str) -> list[int]:
+        """The trials of ``part`` this bench runs."""
+        if part not in self.parts:
+            return []
+        return [t for t in range(self.trials) if self.run_trials is None or t in self.run_trials]
 
 
 def _key(part: str, task: str, trial: int, s: MiniGridBench) -> str:
@@ -93,7 +104,7 @@ def bench_minigrid(s: MiniGridBench, log: Callable[[str], None] = print) -> dict
     data = _load(path, {"curriculum": {}, "scratch": {}, "larger": {}})
     cur = load_curriculum(s.curriculum)
     files = {load_task(f).name: f for f in cur.tasks}
-    for trial in range(s.trials):
+    for trial in s.runs("curriculum"):
         if all(_key("curriculum", n, trial, s) in data["curriculum"] for n in files):
             continue
 
@@ -110,7 +121,7 @@ def bench_minigrid(s: MiniGridBench, log: Callable[[str], None] = print) -> dict
     for name in s.scratch_tasks:
         if name not in files:
             continue
-        for trial in range(s.trials):
+        for trial in s.runs("scratch"):
             key = _key("scratch", name, trial, s)
             if key not in data["scratch"]:
                 r = _isolated(_scratch, files[name], s, trial)
@@ -130,7 +141,7 @@ def _larger(data: dict, files: dict, s: MiniGridBench, log) -> None:
         env = task.env
         if env not in LARGER:
             continue
-        for trial in range(s.trials):
+        for trial in s.runs("larger"):
             key = _key("curriculum", name, trial, s)
             run = data["curriculum"].get(key)
             if run is None or run["status"] != "solved" or key in data["larger"]:

@@ -498,8 +498,8 @@ def cmd_bench(a: argparse.Namespace) -> int:
     log = lambda line: err.print(line, markup=False)  # noqa: E731
     if a.suite == "minigrid":
         return _bench_minigrid(a, listed, workers, log)
-    if a.curriculum is not None:
-        raise UsageError("--curriculum goes with the minigrid suite")
+    if a.curriculum is not None or a.only_trials is not None or a.parts is not None:
+        raise UsageError("--curriculum, --only-trials and --parts go with the minigrid suite")
     settings = bench.BenchSettings(
         tables=listed(a.tables, tuple(bench.TABLE_VARIANTS), "table") or tuple(bench.TABLE_VARIANTS),
         tasks=listed(a.tasks, bench.KAREL_TASKS, "task") or bench.KAREL_TASKS,
@@ -524,6 +524,9 @@ def _bench_minigrid(a: argparse.Namespace, listed, workers: int, log) -> int:
     if a.tables is not None or a.methods is not None:
         raise UsageError("--tables and --methods go with the karel suite; minigrid runs the curriculum, "
                          "PBR without it, and larger rooms")
+    trials = None
+    if a.only_trials is not None:
+        trials = tuple(int(t) for t in listed(a.only_trials, [str(t) for t in range(a.trials)], "trial"))
     curriculum = Path(a.curriculum) if a.curriculum else M.CURRICULUM
     names = tuple(load_task(f).name for f in load_curriculum(curriculum).tasks)
     settings = M.MiniGridBench(
@@ -534,6 +537,8 @@ def _bench_minigrid(a: argparse.Namespace, listed, workers: int, log) -> int:
         out=Path(a.out),
         scratch_tasks=listed(a.tasks, names, "task") or tuple(n for n in M.FIG20 if n in names),
         curriculum=curriculum,
+        run_trials=trials,
+        parts=listed(a.parts, M.PARTS, "part") or M.PARTS,
     )
     M.bench_minigrid(settings, log=log)
     out.print((settings.out / "minigrid.md").read_text(), markup=False, end="")
@@ -632,6 +637,10 @@ def build_parser() -> argparse.ArgumentParser:
                    "minigrid: the tasks also run without the curriculum (default: the six of Fig. 20)")
     b.add_argument("--curriculum", metavar="FILE", help="minigrid: the curriculum (default tasks/minigrid/curriculum.toml)")
     b.add_argument("--trials", type=int, default=5, metavar="K", help="runs per cell, run seeds 0..K-1 (default 5)")
+    b.add_argument("--only-trials", metavar="K,..", help="minigrid: run only these trials of 0..K-1 (the tables "
+                   "still cover every trial the results hold)")
+    b.add_argument("--parts", metavar="P,..", help="minigrid: run only these parts: curriculum, scratch, larger "
+                   "(default all; the tables still show what the others hold)")
     b.add_argument("--eval-seeds", type=int, metavar="N", help="evaluation seeds (default: karel 1000, minigrid 5000)")
     b.add_argument("--budget", type=float, metavar="S",
                    help="time budget per run in seconds (default: karel 600, minigrid each task file's)")

@@ -49,9 +49,16 @@ def test_bench_minigrid_small_and_resumable(tmp_path):
     again = pbr(*args)  # everything is there: nothing is redone
     assert again.returncode == 0 and "curriculum trial 0" not in again.stderr
     assert json.loads((res / "minigrid.json").read_text())["curriculum"] == data["curriculum"]
+    two = pbr(*args[:7], "2", *args[8:], "--only-trials", "1", "--parts", "curriculum")  # trial 1's curriculum only
+    assert two.returncode == 0 and "curriculum trial 1" in two.stderr and "curriculum trial 0" not in two.stderr
+    after = json.loads((res / "minigrid.json").read_text())
+    assert sorted(k.split("|")[2] for k in after["curriculum"]) == ["trial=0", "trial=0", "trial=1", "trial=1"]
+    assert (after["scratch"], after["larger"]) == (data["scratch"], data["larger"])  # the other parts did not run
 
 
 def test_bench_minigrid_bad_arguments(tmp_path):
     assert_clean_error(pbr("bench", "minigrid", "--tables", "1"), "--tables and --methods go with the karel suite")
     assert_clean_error(pbr("bench", "minigrid", "--tasks", "nope"), "unknown task nope")
-    assert_clean_error(pbr("bench", "karel", "--curriculum", "x.toml"), "--curriculum goes with the minigrid")
+    assert_clean_error(pbr("bench", "karel", "--curriculum", "x.toml"), "--curriculum, --only-trials and --parts go")
+    assert_clean_error(pbr("bench", "minigrid", "--trials", "2", "--only-trials", "2"), "unknown trial 2")
+    assert_clean_error(pbr("bench", "minigrid", "--parts", "curriculum,tables"), "unknown part tables")
