@@ -404,23 +404,42 @@ class MiniGridTask(Domain):
             else:
                 clear[("frontIsClear", "leftIsClear", "rightIsClear").index(name)] = 1 << i
         front_clear, left_clear, right_clear = clear
+        sides = ((_TURN["left"], left, left_clear), (_TURN["right"], right, right_clear))
 
         def alpha(world: MiniGridWorld) -> int:
-            seen_left, seen_right = world.ray("left"), world.ray("right")
-            front = world.ray("front", 1)[0]
+            # world.ray's looks, inlined: this runs at every loop check and conditional
+            env = world.env
+            x, y = env.agent_pos
+            d = env.agent_dir
+            grid = env.grid
+            width, height, cells = grid.width, grid.height, grid.grid
+            dx, dy = _STEPS[d]
+            cx, cy = x + dx, y + dy
+            front = cells[cy * width + cx] if 0 <= cx < width and 0 <= cy < height else "wall"
             bits = front_clear if _clear(front) else 0
-            if _clear(seen_left[0]):
-                bits |= left_clear
-            if _clear(seen_right[0]):
-                bits |= right_clear
-            for o in _names(front):
-                bits |= present.get(o, 0)
-            for obj in seen_left:
-                for o in _names(obj):
-                    bits |= left.get(o, 0)
-            for obj in seen_right:
-                for o in _names(obj):
-                    bits |= right.get(o, 0)
+            if front is not None:
+                for o in _names(front):
+                    bits |= present.get(o, 0)
+            reach = env.agent_view_size // 2
+            for turn, table, clear_bit in sides:
+                dx, dy = _STEPS[(d + turn) % 4]
+                cx, cy = x + dx, y + dy
+                for k in range(reach):
+                    if not (0 <= cx < width and 0 <= cy < height):
+                        bits |= table.get("wall", 0)
+                        break
+                    obj = cells[cy * width + cx]
+                    if obj is None:
+                        if k == 0:
+                            bits |= clear_bit
+                    else:
+                        if k == 0 and _clear(obj):
+                            bits |= clear_bit
+                        for o in _names(obj):
+                            bits |= table.get(o, 0)
+                        if not obj.see_behind():
+                            break
+                    cx, cy = cx + dx, cy + dy
             return bits
 
         return alpha
