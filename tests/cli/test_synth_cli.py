@@ -51,8 +51,13 @@ def test_synth_bad_inputs(tmp_path):
 
 @pytest.mark.parametrize("extra", [(), ("--no-sketch", "--workers", "2")], ids=["prog", "pbr-with-pool"])
 def test_synth_sigterm_writes_best_so_far(tmp_path, extra):
+    # CleanHouse without pickUp(marker) is never solved, so the search is still running at the signal
+    # (the task itself was once solved within the 4 s on a fresh clone)
+    task = tmp_path / "nopick.toml"
+    task.write_text((TASKS / "cleanhouse.toml").read_text().replace('"pickUp(marker)", ', ""))
+    assert "pickUp" not in task.read_text()
     proc = subprocess.Popen(
-        [sys.executable, "-m", "pbrlang", "synth", str(TASKS / "cleanhouse.toml"), "--out", str(tmp_path),
+        [sys.executable, "-m", "pbrlang", "synth", str(task), "--out", str(tmp_path),
          "--time-budget", "120", "--eval-seeds", "5", "--json", *extra],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
@@ -60,9 +65,9 @@ def test_synth_sigterm_writes_best_so_far(tmp_path, extra):
     proc.send_signal(signal.SIGTERM)
     out, errs = proc.communicate(timeout=60)
     assert proc.returncode == 128 + signal.SIGTERM, errs
-    rec = json.loads((tmp_path / "cleanhouse.json").read_text())
+    rec = json.loads((tmp_path / "nopick.json").read_text())
     assert rec["status"] == "interrupted" and rec == json.loads(out)
-    assert (tmp_path / "cleanhouse.pbr").exists()
+    assert (tmp_path / "nopick.pbr").exists()
     assert not list(tmp_path.glob(".*.tmp"))
 
 
