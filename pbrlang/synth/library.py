@@ -50,7 +50,7 @@ class Library:
         """``name`` and every procedure that calls it, directly or through others: what a
         curriculum step synthesizing ``name`` again must not be offered (its program,
         lifted, would call itself)."""
-        calls = {n: set(_called(p.body)) for n, p in self.procedures.items()}
+        calls = {n: {s.name for s in A.walk(p.body) if isinstance(s, A.Call)} for n, p in self.procedures.items()}
         found, grew = {name}, True
         while grew:
             more = {n for n, called in calls.items() if called & found} - found
@@ -63,18 +63,6 @@ class Library:
 
     def imports_for(self, names) -> tuple[A.Import, ...]:
         return tuple(A.Import(stem) for stem in sorted({self.files[n] for n in names if n in self.files}))
-
-
-def _called(stmts):
-    """The names of the calls in ``stmts``, nested ones too."""
-    for s in stmts:
-        if isinstance(s, A.Call):
-            yield s.name
-        elif isinstance(s, A.While):
-            yield from _called(s.body)
-        elif isinstance(s, A.If):
-            yield from _called(s.then)
-            yield from _called(s.orelse)
 
 
 def load_library(directory: str | Path, base: Signature) -> Library:

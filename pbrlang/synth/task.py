@@ -315,13 +315,14 @@ def check_task(task: Task, sig: Signature) -> None:
     objects; every validation domain must exist and share the domain's own signature
     (``sig`` may add library procedures)."""
     source = Path(task.path).read_text(encoding="utf-8") if task.path and Path(task.path).exists() else ""
+    own = make(task.env).signature if task.validation_envs else None
     for env in task.validation_envs:
         try:
             other = make(env)
         except UnknownDomain:
             raise _err(task.path, source, "validation_envs", f"unknown domain {env!r} in 'validation_envs'",
                        "see `pbrlang envs`") from None
-        if other.signature != make(task.env).signature:
+        if other.signature != own:
             raise _err(task.path, source, "validation_envs",
                        f"{env!r} in 'validation_envs' has another signature than {task.env}")
     ground_p = sig.ground_predicates()
