@@ -231,6 +231,24 @@ class Search:
         }
 
 
+def luby(i: int) -> int:
+    """The i-th term (from 1) of Luby, Sinclair and Zuckerman's (1993) restart sequence
+    1, 1, 2, 1, 1, 2, 4, 1, 1, 2, 1, 1, 2, 4, 8, ...: within a log factor of the best
+    fixed restart limit for any distribution of run lengths, that distribution unknown."""
+    while True:
+        k = i.bit_length()
+        if i == (1 << k) - 1:
+            return 1 << (k - 1)
+        i -= (1 << (k - 1)) - 1
+
+
+def attempt_limit(task: Task, k: int) -> int:
+    """Attempt k's candidates: ``restart_candidates`` times ``restart_growth ** k``, or
+    times ``luby(k + 1)`` with ``restart_schedule = "luby"``."""
+    factor = luby(k + 1) if task.restart_schedule == "luby" else task.restart_growth ** k
+    return int(task.restart_candidates * factor)
+
+
 RESTART_STRIDE = 1000
 """Attempt k of run seed s searches as run seed ``s + RESTART_STRIDE * k`` (its own
 training and validation seeds; trials use seeds below the stride)."""
@@ -242,7 +260,8 @@ def run_attempts(task: Task, domain: Domain, sketch: str | None, seed: int, meth
 
     Attempt 0 is run ``seed``'s search with at most ``restart_candidates`` candidates;
     attempt k searches afresh from other training seeds (:data:`RESTART_STRIDE`) with
-    ``restart_growth`` times the previous attempt's candidates, until one is solved or the task's time or
+    ``restart_growth`` times the previous attempt's candidates (or Luby's sequence of
+    multiples, :func:`attempt_limit`), until one is solved or the task's time or
     candidate budget is spent.  The limits count candidates, so a run seed gives the same
     attempts and program on any machine, unless the time budget cuts the last one.  The
     result is the solved attempt's (else the best training reward's), with the counts of
@@ -261,7 +280,7 @@ def run_attempts(task: Task, domain: Domain, sketch: str | None, seed: int, meth
         left_cands = task.max_candidates - spent
         if left_time <= 0 or left_cands <= 0:
             break
-        limit = min(int(step * task.restart_growth ** k), left_cands)
+        limit = min(attempt_limit(task, k), left_cands)
         attempt_task = dataclasses.replace(task, time_budget_s=left_time, max_candidates=limit)
         run_seed = seed + RESTART_STRIDE * k
         result, extra = Search(attempt_task, domain, sketch, run_seed, method, workers).run(progress, should_stop)

@@ -115,6 +115,11 @@ class Task:
     restart_growth: float = 2.0
     """The factor by which each restart's candidate budget grows (1: equal attempts, for
     a step whose search either finishes quickly or stalls, whatever the training seeds)."""
+    restart_schedule: str = "geometric"
+    """``geometric``: attempt k gets ``restart_growth ** k`` times ``restart_candidates``;
+    ``luby``: ``luby(k + 1)`` times (1, 1, 2, 1, 1, 2, 4, ...), for a step whose draws of
+    training seeds solve it in widely different numbers of candidates (see
+    :func:`~pbrlang.synth.driver.attempt_limit`)."""
     return_merge: bool = False
     """IF-MERGE may rejoin a solved branch at a later ``return`` (an extension; see
     :attr:`~pbrlang.synth.complete.SearchConfig.return_merge`)."""
@@ -229,6 +234,7 @@ _TYPES: dict[str, tuple[type, ...]] = {
     "plain_pass": (bool,),
     "restart_candidates": (int,),
     "restart_growth": (int, float),
+    "restart_schedule": (str,),
 }
 
 
@@ -301,6 +307,8 @@ def load_task(path: str | Path) -> Task:
     for k in ("train_seeds", "eval_seeds", "max_candidates", "sim_candidates", "mcts_batch"):
         if k in values and values[k] < 1:
             raise _err(path, source, k, f"{k!r} must be at least 1")
+    if values.get("restart_schedule", "geometric") not in ("geometric", "luby"):
+        raise _err(path, source, "restart_schedule", "'restart_schedule' must be \"geometric\" or \"luby\"")
     if values.get("restart_growth", 2.0) < 1:
         raise _err(path, source, "restart_growth", "'restart_growth' must be at least 1 (each restart as large or larger)")
     for k in ("max_loops", "restart_candidates"):

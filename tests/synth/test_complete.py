@@ -260,6 +260,29 @@ def test_restarts_search_afresh_with_doubling_candidate_budgets():
     assert driver.attempts_text(plain.record) == ""
 
 
+def test_luby_restarts_give_attempts_luby_multiples_of_the_unit():
+    """``restart_schedule = "luby"``: attempt k gets ``luby(k + 1)`` times
+    ``restart_candidates`` (1, 1, 2, 1, 1, 2, 4, ...: the sequence so far, repeated, then
+    twice its last term), and the run is reproducible."""
+    assert [driver.luby(i) for i in range(1, 16)] == [1, 1, 2, 1, 1, 2, 4, 1, 1, 2, 1, 1, 2, 4, 8]
+    assert all(driver.luby(2 ** k - 1) == 2 ** (k - 1) for k in range(1, 12))
+    luby = fourcorners(restart_candidates=6, restart_schedule="luby")
+    assert [driver.attempt_limit(luby, k) for k in range(7)] == [6, 6, 12, 6, 6, 12, 24]
+    assert [driver.attempt_limit(fourcorners(restart_candidates=6), k) for k in range(3)] == [6, 12, 24]
+    task = fourcorners(restart_candidates=6, restart_schedule="luby", time_budget_s=3, eval_seeds=10)
+    runs = [driver.synthesize(task, make("karel-fourcorners"), SKETCH, seed=2).record for _ in range(2)]
+    *full, _ = runs[0]["attempts"]  # the time budget may cut the last one short
+    assert len(full) >= 3
+    assert all(driver.attempt_limit(task, k) <= a["candidates"] < driver.attempt_limit(task, k) + 8
+               for k, a in enumerate(full))
+
+    def untimed(r):
+        return [{k: v for k, v in a.items() if k != "search_time_s"} for a in r["attempts"]]
+
+    n = min(len(runs[0]["attempts"]), len(runs[1]["attempts"])) - 1
+    assert untimed(runs[0])[:n] == untimed(runs[1])[:n]
+
+
 def test_plain_pass_moves_on_from_seeds_the_plain_run_solves():
     """``plain_pass``: the program of Fig. 15 solves every seed by the plain semantics,
     though REDUCE on it adds a conditional where a loop round meets a new state; lines

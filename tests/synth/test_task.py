@@ -59,6 +59,7 @@ def test_mcts_keys(tmp_path):
         ('env = "karel-harvester"\nrestart_candidates = -5\n', ["t.toml:2:1", "'restart_candidates' must be at least 0"]),
         ('env = "karel-harvester"\nvalidation_envs = [1]\n', ["t.toml:2:1", "'validation_envs' must be a list of domain ids"]),
         ('env = "karel-harvester"\nrestart_growth = 0.5\n', ["t.toml:2:1", "'restart_growth' must be at least 1"]),
+        ('env = "karel-harvester"\nrestart_schedule = "fast"\n', ["t.toml:2:1", "'restart_schedule' must be \"geometric\" or \"luby\""]),
         ('env = "karel-harvester"\nmcts_backup = "median"\n', ["t.toml:2:1", "'mcts_backup' must be \"mean\" or \"max\""]),
         ('env = "karel-harvester"\nmcts_stall = 0\n', ["t.toml:2:1", "'mcts_stall' must be in (0, 1]"]),
         ('env = "karel-harvester"\nnested_loops = 1\n', ["t.toml:2:1", "'nested_loops'"]),
