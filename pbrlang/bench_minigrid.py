@@ -185,6 +185,29 @@ def _time(runs: list[dict]) -> str:
     return cell + ("" if len(solved) == len(runs) else f"; {len(solved)}/{len(runs)} solved")
 
 
+def _with_calls(data: dict, task_of: dict[str, str], name: str, s: MiniGridBench) -> list[float] | None:
+    """Per trial, the search seconds of ``name`` and of every step whose procedure its
+    program calls, directly or not (``task_of``: procedure name to step); None when it
+    calls none.  A trial where one of them is missing or unsolved is left out."""
+    totals, calls = [], False
+    for t in range(s.trials):
+        total, todo, seen = 0.0, [name], set()
+        while todo:
+            n = todo.pop()
+            if n in seen:
+                continue
+            seen.add(n)
+            run = data["curriculum"].get(_key("curriculum", n, t, s))
+            if run is None or run["status"] != "solved":
+                break
+            total += run["search_time_s"]
+            todo += [task_of[i.path] for i in parse(run["program"]).imports if i.path in task_of]
+        else:
+            totals.append(total)
+            calls |= len(seen) > 1
+    return totals if calls else None
+
+
 def render(data: dict, files: dict, s: MiniGridBench) -> str:
     budget = "each task file's time_budget_s" if s.budget is None else f"{s.budget:g} s per task"
     lines = [
@@ -193,18 +216,24 @@ def render(data: dict, files: dict, s: MiniGridBench) -> str:
         f"Machine: {data.get('machine', '?')}. Date: {data.get('date', '?')}. Trials: {s.trials} (run seeds "
         f"0..{s.trials - 1}); evaluation over seeds 0..{s.eval_seeds - 1}; budget: {budget}.",
         "Reward: success (1.0 on reaching the goal, as the paper counts), mean (std) over trials; raw: MiniGrid's "
-        "own time-discounted reward. Time: search seconds of the solved trials, mean (std) and median.",
+        "own time-discounted reward. Time: search seconds of the solved trials, mean (std) and median; "
+        "with the steps it calls: the task's and those of the steps whose procedures its program calls, "
+        "directly or not.",
         "",
         "## With curriculum (Fig. 21, Table 8)",
         "",
-        "| task | reward | raw reward | time (s) | paper time (s) |",
-        "|---|---:|---:|---:|---:|",
+        "| task | reward | raw reward | time (s) | with the steps it calls (s) | paper time (s) |",
+        "|---|---:|---:|---:|---:|---:|",
     ]
+    task_of = {procedure_name(load_task(f)): n for n, f in files.items()}
     for name in files:
         runs = _runs(data, "curriculum", name, s)
         paper = f"{PAPER_TIME[name]:g}" if name in PAPER_TIME else "-"
+        chain = _with_calls(data, task_of, name, s)
+        steps = "-" if not chain else _stat(chain, 1) + (f"; median {statistics.median(chain):.1f}"
+                                                          if len(chain) > 1 else "")
         lines.append(f"| {name} | {_stat([r['eval_reward'] for r in runs])} | "
-                     f"{_stat([r.get('eval_raw_reward') for r in runs])} | {_time(runs)} | {paper} |")
+                     f"{_stat([r.get('eval_raw_reward') for r in runs])} | {_time(runs)} | {steps} | {paper} |")
     lines += ["", "## Without curriculum (full PBR, no library, same budget)", "",
               "| task | reward | raw reward | time (s) |", "|---|---:|---:|---:|"]
     for name in s.scratch_tasks:
