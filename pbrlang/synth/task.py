@@ -110,7 +110,8 @@ class Task:
     """ACTION-NOOP spares a fresh action that IF-MERGE may merge (docs/synthesis.md)."""
     restart_candidates: int = 0
     """Restart an unsolved search from other training seeds after this many candidates,
-    doubling each time, within the time budget (0: one search; see
+    then after ``restart_growth`` times as many each time (or by ``restart_schedule``),
+    within the time budget (0: one search; see
     :func:`~pbrlang.synth.driver.run_attempts`)."""
     restart_growth: float = 2.0
     """The factor by which each restart's candidate budget grows (1: equal attempts, for
