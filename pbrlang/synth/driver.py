@@ -267,8 +267,7 @@ def run_attempts(task: Task, domain: Domain, sketch: str | None, seed: int, meth
     result is the solved attempt's (else the best training reward's), with the counts of
     all attempts; without the key there is one attempt, the plain search.
     """
-    step = task.restart_candidates
-    if not step:
+    if not task.restart_candidates:
         return Search(task, domain, sketch, seed, method, workers).run(progress, should_stop)
     start = time.perf_counter()
     total = SearchStats()
