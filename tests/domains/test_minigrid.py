@@ -100,10 +100,17 @@ def test_same_seed_same_world_and_copies_are_independent():
     assert c.snapshot() != a.snapshot() and a.snapshot() == b.snapshot()
 
 
+def _random_actions(rng, n: int = 300) -> list[int]:
+    """Every action, forward (towards objects) more often than at random."""
+    return [2 if rng.random() < 0.3 else rng.randrange(7) for _ in range(n)]
+
+
 @pytest.mark.parametrize("task", IDS)
-def test_a_copy_steps_exactly_like_a_deep_copy_and_leaves_the_original_alone(task):
-    """``MiniGridWorld.copy`` copies only what ``step`` mutates: check that claim on
-    random action sequences (every action, pick-ups, drops and toggles included)."""
+def test_a_copy_steps_exactly_like_minigrid_on_a_deep_copy_and_leaves_the_original_alone(task):
+    """``MiniGridWorld.copy`` shares the grid until a grid action, and turns and moves
+    replay MiniGrid's memoized effect: check both against MiniGrid's own ``step`` on a
+    deep copy, on random action sequences (pick-ups, drops and toggles included), with
+    the memo warmed by earlier runs from the same start."""
     import copy
     import random
 
@@ -112,19 +119,24 @@ def test_a_copy_steps_exactly_like_a_deep_copy_and_leaves_the_original_alone(tas
     for seed in range(4):
         start = d.reset(seed)
         before = start.snapshot()
-        fast, slow = start.copy(), start.copy()
-        slow.env = copy.deepcopy(start.env)
-        for _ in range(300):
-            action = rng.randrange(7)
-            if rng.random() < 0.3:  # walk towards objects more often than at random
-                action = 2
-            r_fast, r_slow = fast.step(action), slow.step(action)
-            assert r_fast == r_slow and fast.snapshot() == slow.snapshot()
-            # the cells copied and keyed are exactly those holding a mutable object now
-            assert fast.movable == tuple(i for i, o in enumerate(slow.env.grid.grid)
-                                         if o is not None and o.type in ("door", "key", "ball", "box"))
-            if fast.done:
-                break
+        for run in range(3):
+            fast, slow = start.copy(), start.copy()
+            slow.env, slow.moves = copy.deepcopy(start.env), None  # MiniGrid's step every time
+            for i, action in enumerate(_random_actions(rng)):
+                r_fast, r_slow = fast.step(action), slow.step(action)
+                assert r_fast == r_slow and fast.snapshot() == slow.snapshot()
+                assert fast.raw_reward == slow.raw_reward
+                # the cells copied and keyed are exactly those holding a mutable object now
+                assert fast.movable == tuple(i for i, o in enumerate(slow.env.grid.grid)
+                                             if o is not None and o.type in ("door", "key", "ball", "box"))
+                if i == 100:  # a copy in mid-episode acts on its own
+                    mid = fast.snapshot()
+                    other = fast.copy()
+                    for a in _random_actions(rng, 50):
+                        other.step(a)
+                    assert fast.snapshot() == mid
+                if fast.done:
+                    break
         assert start.snapshot() == before
 
 
@@ -165,12 +177,13 @@ def test_the_one_look_abstraction_equals_the_predicates(task):
     fast, slow = d.abstraction(), Domain.abstraction(d)
     rng = random.Random(task)
     for seed in range(3):
-        w = d.reset(seed)
-        for _ in range(200):
-            assert fast(w) == slow(w)
-            w.step(rng.choice((0, 1, 2, 2, 2, 3, 4, 5)))
-            if w.done:
-                break
+        for run in range(3):  # later runs from the seed's start meet alpha's memo of earlier ones
+            w = d.reset(seed)
+            for _ in range(200):
+                assert fast(w) == slow(w)
+                w.step(rng.choice((0, 1, 2, 2, 2, 3, 4, 5)))
+                if w.done:
+                    break
 
 
 def test_cycle_skipping_is_exact_on_minigrid():

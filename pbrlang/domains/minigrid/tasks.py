@@ -83,7 +83,8 @@ def _copy_object(obj, copies: dict):
 class MiniGridWorld:
     """One episode: MiniGrid's environment plus the episode's bookkeeping."""
 
-    __slots__ = ("env", "done", "success", "raw_reward", "subgoal", "movable", "held")
+    __slots__ = ("env", "done", "success", "raw_reward", "subgoal", "movable", "held", "shared", "memos",
+                 "sights", "moves")
 
     def __init__(self, env, subgoal: str | None = None):
         self.env = env
@@ -107,39 +108,86 @@ class MiniGridWorld:
             if name != "carrying" and getattr(value, "type", None) in _MUTABLE)
         """The env's attributes that may hold a mutable object: the carried one, and
         task fields such as UnlockPickup's box."""
+        self.shared = False
+        """Whether the grid and its mutable objects may be another world's too (a copy
+        shares them until a grid action, :meth:`_own`)."""
+        self.memos: dict[tuple, tuple[dict, dict]] = {}
+        """The grid contents this episode's worlds have met (:meth:`_grid_key`), each with
+        its memo of what is seen and where moves go (shared by the copies of one start)."""
+        self.sights: dict = {}
+        """alpha's bits per (x, y, direction) on the current grid (``abstraction``)."""
+        self.moves: dict | None = {} if _plain_moves(env) else None
+        """What MiniGrid's ``step`` did for (x, y, direction, action) on the current grid,
+        for the turns and moves, whose effect is a function of these alone; None for an
+        environment whose ``step`` does more."""
+        self._enter_grid()
 
     def copy(self) -> "MiniGridWorld":
-        """An independent episode state.  Only what ``step`` can change is copied: the
-        environment's own fields, the grid's cell list and the objects that doors,
-        pick-ups and drops mutate (doors, keys, balls, boxes).  Walls, goals, lava,
-        the spaces and the RNG (which ``step`` never uses) are shared."""
+        """An independent episode state.  The environment's own fields are copied; the
+        grid and the objects that doors, pick-ups and drops mutate (doors, keys, balls,
+        boxes) are shared until either world takes a grid action (copy on write,
+        :meth:`_own`).  Walls, goals, lava, the spaces and the RNG (which ``step`` never
+        uses) are always shared."""
+        new = object.__new__(MiniGridWorld)
+        new.env, new.subgoal, new.movable, new.held = _shallow(self.env), self.subgoal, self.movable, self.held
+        new.done, new.success, new.raw_reward = self.done, self.success, self.raw_reward
+        new.memos, new.sights, new.moves = self.memos, self.sights, self.moves
+        new.shared = self.shared = True
+        return new
+
+    def _own(self) -> None:
+        """Take private copies of the grid's cell list and its mutable objects (and those
+        the env holds), before a grid action changes them."""
         env = self.env
-        new_env = _shallow(env)
         copies: dict[int, Any] = {}
         cells = env.grid.grid[:]
         for i in self.movable:
             cells[i] = _copy_object(cells[i], copies)
         grid = _shallow(env.grid)
         grid.grid = cells
-        new_env.grid = grid
+        env.grid = grid
         for name in self.held:
             value = getattr(env, name)
             if value is not None:
-                setattr(new_env, name, _copy_object(value, copies))
-        new = object.__new__(MiniGridWorld)
-        new.env, new.subgoal, new.movable, new.held = new_env, self.subgoal, self.movable, self.held
-        new.done, new.success, new.raw_reward = self.done, self.success, self.raw_reward
-        return new
+                setattr(env, name, _copy_object(value, copies))
+        self.shared = False
+
+    def _enter_grid(self) -> None:
+        """Switch to the memo of the grid's current contents (after a grid action)."""
+        cells = self.env.grid.grid
+        key = tuple((i, cells[i].encode()) for i in self.movable)
+        memo = self.memos.get(key)
+        if memo is None:
+            memo = self.memos[key] = ({}, {} if self.moves is not None else None)
+        self.sights, self.moves = memo
 
     def step(self, action: int) -> float:
         env = self.env
-        shut = None  # the door a toggle may open, for the "open" / "unlock" subgoals
-        if action == TOGGLE and self.subgoal in _DOOR_SUBGOALS:
-            front = self.cell("front")
-            shut = front if _is(front, _DOOR_SUBGOALS[self.subgoal]) else None
-        _, reward, terminated, truncated, _ = env.step(action)
-        if action in _GRID_ACTIONS:
-            self._track_front()
+        moves = self.moves
+        if action <= FORWARD and moves is not None:  # LEFT, RIGHT, FORWARD
+            key = (*env.agent_pos, env.agent_dir, action)
+            known = moves.get(key)
+            if known is None:
+                _, reward, terminated, _, _ = env.step(action)
+                env.agent_pos = tuple(env.agent_pos)
+                goal = terminated and _is(env.grid.get(*env.agent_pos), "goal")
+                moves[key] = (env.agent_pos, env.agent_dir, terminated, goal)
+            else:  # what MiniGridEnv.step does for this action here, replayed
+                env.step_count += 1
+                env.agent_pos, env.agent_dir, terminated, goal = known
+                reward = env._reward() if goal else 0
+            shut = None
+        else:
+            if self.shared and action in _GRID_ACTIONS:
+                self._own()
+            shut = None  # the door a toggle may open, for the "open" / "unlock" subgoals
+            if action == TOGGLE and self.subgoal in _DOOR_SUBGOALS:
+                front = self.cell("front")
+                shut = front if _is(front, _DOOR_SUBGOALS[self.subgoal]) else None
+            _, reward, terminated, truncated, _ = env.step(action)
+            if action in _GRID_ACTIONS:
+                self._track_front()
+                self._enter_grid()
         if self.subgoal in _HELD_SUBGOALS:
             held = _HELD_SUBGOALS[self.subgoal](env)
             gained = float(held) - float(self.success)
@@ -306,6 +354,16 @@ def _carry(env, i: int) -> None:
     obj.cur_pos = (-1, -1)  # as MiniGrid marks a carried object
 
 
+def _plain_moves(env) -> bool:
+    """Whether ``env.step`` is MiniGridEnv's for turns and moves (UnlockPickup's adds to
+    pick-ups only), so that their effect can be memoized (``MiniGridWorld.moves``)."""
+    from minigrid.envs.unlockpickup import UnlockPickupEnv
+    from minigrid.minigrid_env import MiniGridEnv
+
+    owner = next(c for c in type(env).__mro__ if "step" in vars(c))
+    return owner in (MiniGridEnv, UnlockPickupEnv) and env.render_mode is None and "step" not in vars(env)
+
+
 def _no_observation():
     return None
 
@@ -394,7 +452,9 @@ class MiniGridTask(Domain):
 
     def abstraction(self) -> Callable[[MiniGridWorld], int]:
         """The same bits as :meth:`Domain.abstraction`, from one look in each direction
-        instead of one per ground predicate."""
+        instead of one per ground predicate, memoized per pose on each grid content
+        (``MiniGridWorld.sights``: the bit layout is the signature's, one for all
+        MiniGrid tasks)."""
         present, left, right = {}, {}, {}
         clear = [0, 0, 0]  # front, left, right
         for i, (name, args) in enumerate(self.signature.ground_predicates()):
@@ -407,10 +467,17 @@ class MiniGridTask(Domain):
         sides = ((_TURN["left"], left, left_clear), (_TURN["right"], right, right_clear))
 
         def alpha(world: MiniGridWorld) -> int:
-            # world.ray's looks, inlined: this runs at every loop check and conditional
             env = world.env
             x, y = env.agent_pos
             d = env.agent_dir
+            sights = world.sights  # on one grid, the bits depend on the pose alone
+            bits = sights.get((x, y, d))
+            if bits is None:
+                bits = sights[(x, y, d)] = look(env, x, y, d)
+            return bits
+
+        def look(env, x, y, d) -> int:
+            # world.ray's looks, inlined
             grid = env.grid
             width, height, cells = grid.width, grid.height, grid.grid
             dx, dy = _STEPS[d]
