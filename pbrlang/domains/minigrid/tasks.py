@@ -84,7 +84,7 @@ class MiniGridWorld:
     """One episode: MiniGrid's environment plus the episode's bookkeeping."""
 
     __slots__ = ("env", "done", "success", "raw_reward", "subgoal", "movable", "held", "shared", "memos",
-                 "sights", "moves")
+                 "contents", "sights", "moves")
 
     def __init__(self, env, subgoal: str | None = None):
         self.env = env
@@ -112,7 +112,7 @@ class MiniGridWorld:
         """Whether the grid and its mutable objects may be another world's too (a copy
         shares them until a grid action, :meth:`_own`)."""
         self.memos: dict[tuple, tuple[dict, dict]] = {}
-        """The grid contents this episode's worlds have met (:meth:`_grid_key`), each with
+        """The grid contents this episode's worlds have met (``contents``), each with
         its memo of what is seen and where moves go (shared by the copies of one start)."""
         self.sights: dict = {}
         """alpha's bits per (x, y, direction) on the current grid (``abstraction``)."""
@@ -131,7 +131,7 @@ class MiniGridWorld:
         new = object.__new__(MiniGridWorld)
         new.env, new.subgoal, new.movable, new.held = _shallow(self.env), self.subgoal, self.movable, self.held
         new.done, new.success, new.raw_reward = self.done, self.success, self.raw_reward
-        new.memos, new.sights, new.moves = self.memos, self.sights, self.moves
+        new.memos, new.contents, new.sights, new.moves = self.memos, self.contents, self.sights, self.moves
         new.shared = self.shared = True
         return new
 
@@ -153,9 +153,10 @@ class MiniGridWorld:
         self.shared = False
 
     def _enter_grid(self) -> None:
-        """Switch to the memo of the grid's current contents (after a grid action)."""
+        """Key the grid's current contents (``contents``: its mutable cells' encodings)
+        and switch to their memo (after a grid action)."""
         cells = self.env.grid.grid
-        key = tuple((i, cells[i].encode()) for i in self.movable)
+        self.contents = key = tuple((i, cells[i].encode()) for i in self.movable)
         memo = self.memos.get(key)
         if memo is None:
             memo = self.memos[key] = ({}, {} if self.moves is not None else None)
@@ -378,16 +379,14 @@ def _state(world: MiniGridWorld) -> tuple:
     reward of a later success, and a loop that comes back to a state with no reward in
     between repeats to the horizon without one: so cycle detection may ignore it (with
     it, no MiniGrid loop would ever be seen to cycle).  Of the grid it keeps the cells
-    that can change (``MiniGridWorld.movable``): the rest is the seed's and fixed.  The
+    that can change (``MiniGridWorld.contents``): the rest is the seed's and fixed.  The
     room-visiting step's ``looked`` flag is part of the state too."""
     env = world.env
     carrying = env.carrying
-    cells = env.grid.grid
     return (
         tuple(env.agent_pos), env.agent_dir,
         None if carrying is None else (carrying.type, carrying.color),
-        tuple((i, cells[i].encode()) for i in world.movable), world.done, world.success,
-        getattr(env, "looked", False),
+        world.contents, world.done, world.success, getattr(env, "looked", False),
     )
 
 
