@@ -2,7 +2,9 @@
 
 The world is MiniGrid's own environment object; every skill is one
 ``env.step`` of MiniGrid's dynamics, and predicates read its grid, so programs
-run against the real simulator.
+run against the real simulator.  (A turn or move that MiniGrid already made from
+the same pose on the same grid replays the effect it recorded then, and α(σ)'s
+bits are memoized alike: ``MiniGridWorld.moves`` and ``sights``.)
 
 Predicates look at the three cells around the agent: ``present(o)`` the cell
 in front (where ``pickUp`` and ``toggle`` act), ``leftIs(o)`` / ``rightIs(o)``
@@ -66,7 +68,7 @@ def _shallow(obj):
     """``copy.copy`` for MiniGrid's plain objects (envs, grids, world objects), without
     its ``__reduce_ex__`` round trip: a third of the time of copying a world."""
     new = object.__new__(obj.__class__)
-    new.__dict__.update(obj.__dict__)
+    new.__dict__ = obj.__dict__.copy()
     return new
 
 
@@ -83,8 +85,8 @@ def _copy_object(obj, copies: dict):
 class MiniGridWorld:
     """One episode: MiniGrid's environment plus the episode's bookkeeping."""
 
-    __slots__ = ("env", "done", "success", "raw_reward", "subgoal", "movable", "held", "shared", "memos",
-                 "contents", "sights", "moves")
+    __slots__ = ("env", "done", "success", "raw_reward", "subgoal", "end_test", "movable", "held", "shared",
+                 "memos", "contents", "sights", "moves")
 
     def __init__(self, env, subgoal: str | None = None):
         self.env = env
@@ -99,6 +101,8 @@ class MiniGridWorld:
         stands past that door, the door shut and its hands free, or has picked up the
         box; ``"visit"`` and ``"at"``: LockedRoom's sweep steps, done where the run
         ends (``_HELD_SUBGOALS``) (the curriculum's intermediate tasks)."""
+        self.end_test = _HELD_SUBGOALS.get(subgoal)
+        """The test of a subgoal met where the run ends, or None."""
         self.movable = tuple(i for i, obj in enumerate(env.grid.grid) if obj is not None and obj.type in _MUTABLE)
         """The grid cells that hold a mutable object, in order.  Only ``pickUp``, ``put``
         and ``toggle`` change them, and only in front of the agent (``step`` keeps this
@@ -129,7 +133,8 @@ class MiniGridWorld:
         :meth:`_own`).  Walls, goals, lava, the spaces and the RNG (which ``step`` never
         uses) are always shared."""
         new = object.__new__(MiniGridWorld)
-        new.env, new.subgoal, new.movable, new.held = _shallow(self.env), self.subgoal, self.movable, self.held
+        new.env, new.subgoal, new.end_test = _shallow(self.env), self.subgoal, self.end_test
+        new.movable, new.held = self.movable, self.held
         new.done, new.success, new.raw_reward = self.done, self.success, self.raw_reward
         new.memos, new.contents, new.sights, new.moves = self.memos, self.contents, self.sights, self.moves
         new.shared = self.shared = True
@@ -189,13 +194,14 @@ class MiniGridWorld:
             if action in _GRID_ACTIONS:
                 self._track_front()
                 self._enter_grid()
-        if self.subgoal in _HELD_SUBGOALS:
-            held = _HELD_SUBGOALS[self.subgoal](env)
-            gained = float(held) - float(self.success)
-            if held != self.success:
-                self.success, self.raw_reward = held, env._reward() if held else 0.0
+        test = self.end_test
+        if test is not None:
+            held = test(env)
             self.done = bool(terminated)
-            return gained
+            if held == self.success:
+                return 0.0
+            self.success, self.raw_reward = held, env._reward() if held else 0.0
+            return 1.0 if held else -1.0
         if self.subgoal is None:
             event = terminated and reward > 0  # MiniGrid's own success
         else:
