@@ -159,7 +159,7 @@ class MiniGridWorld:
 
     def _enter_grid(self) -> None:
         """Key the grid's current contents (``contents``: its mutable cells' encodings)
-        and switch to their memo (after a grid action)."""
+        and switch to their memo (at the start, and after each grid action)."""
         cells = self.env.grid.grid
         self.contents = key = tuple((i, cells[i].encode()) for i in self.movable)
         memo = self.memos.get(key)
