@@ -461,7 +461,11 @@ def _synth_display(task, label: str):
         st = search.stats
         grid = Table.grid(padding=(0, 2))
         cells = [f"[bold]{task.name}[/bold] {label}"]
-        if hasattr(search, "root"):  # PBR_Sket: the tree
+        if hasattr(search, "running"):  # restart attempts side by side
+            best = search.best
+            cells += [f"best reward {best:.4f}" if best > float("-inf") else "best reward -",
+                      f"attempts running {', '.join(map(str, search.running)) or '-'}"]
+        elif hasattr(search, "root"):  # PBR_Sket: the tree
             best = search.best.quality if search.best is not None else float("-inf")
             cells += [f"best reward {best:.4f}" if best > float("-inf") else "best reward -",
                       f"MCTS iterations {st.iterations:,}", f"sketches {st.leaves:,}"]

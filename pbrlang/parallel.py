@@ -2,10 +2,11 @@
 
 :class:`PoolEvaluator` evaluates a program over seeds in chunks on worker
 processes; :class:`PoolLeaves` keeps leaf sketches' searches alive in workers,
-so MCTS can resume them there.  Workers rebuild the domain from its id and
+so MCTS can resume them there; :class:`PoolAttempts` runs restart attempts side
+by side.  Workers rebuild the domain from its id and
 env args, so nothing but plain data crosses process boundaries, and a cluster
-backend can implement the same two interfaces.  Results are per seed and per
-leaf exactly what the serial classes give.
+backend can implement the same two interfaces.  Results are per seed, per
+leaf and per attempt exactly what the serial classes give.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from __future__ import annotations
 import multiprocessing as mp
 import os
 import signal
+import time
 from concurrent.futures import ProcessPoolExecutor
 from typing import Callable, Iterable
 
@@ -27,8 +29,10 @@ reply on their pipe), spawn elsewhere."""
 
 
 def _ignore_interrupts() -> None:
-    """Workers leave Ctrl-C to the main process, which stops them and writes its results."""
+    """Workers leave Ctrl-C to the main process, which stops them and writes its results;
+    they end on SIGTERM (not the handler a forked CLI would pass on)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 def default_workers() -> int:
@@ -165,3 +169,98 @@ class PoolLeaves:
             if p.is_alive():
                 p.terminate()
         self.conns, self.procs = [], []
+
+
+# ----- restart attempts -----------------------------------------------------------------
+
+
+def _attempt_worker(conn, env: str, env_args: dict, sketch, method: str) -> None:
+    from pbrlang.synth.driver import Search, search_best
+
+    _ignore_interrupts()
+    domain = make(env, **env_args)  # kept from one attempt to the next, with its cache of starts
+    while True:
+        msg = conn.recv()
+        if msg is None:
+            break
+        if msg[0] != "run":
+            continue  # the stop of an attempt that had already ended
+        _, k, task, run_seed = msg
+        last = [0.0]
+
+        def progress(search, k=k, last=last) -> None:
+            now = time.perf_counter()
+            if now - last[0] >= 0.25:
+                last[0] = now
+                conn.send(("progress", k, search.stats.candidates, search_best(search)))
+
+        result, extra = Search(task, domain, sketch, run_seed, method, 1).run(progress, conn.poll)
+        conn.send(("done", k, result, extra))
+    conn.close()
+    os._exit(0)  # not freeing the searches' objects one by one: that can take seconds
+
+
+class PoolAttempts:
+    """Restart attempts side by side, one per worker process at a time, each attempt's
+    search serial (:func:`~pbrlang.synth.driver.run_attempts`).  A worker keeps its
+    domain, and so its cache of initial states, from one attempt to the next.  An attempt
+    is stopped by a message (its search then ends ``interrupted``)."""
+
+    def __init__(self, env: str, env_args: dict, sketch, method: str, workers: int):
+        self.conns: list = []
+        self.procs: list = []
+        self.running: dict[int, int] = {}
+        """Attempt -> the worker running it."""
+        for _ in range(max(1, workers)):
+            parent, child = _CTX.Pipe()
+            p = _CTX.Process(target=_attempt_worker, args=(child, env, env_args, sketch, method), daemon=True)
+            p.start()
+            child.close()
+            self.conns.append(parent)
+            self.procs.append(p)
+
+    def idle(self) -> int:
+        """How many workers have no attempt."""
+        return len(self.conns) - len(self.running)
+
+    def start(self, k: int, task, run_seed: int) -> None:
+        w = min(set(range(len(self.conns))) - set(self.running.values()))
+        self.running[k] = w
+        self.conns[w].send(("run", k, task, run_seed))
+
+    def stop(self, k: int) -> None:
+        self.conns[self.running[k]].send(("stop",))
+
+    def receive(self, timeout: float) -> list[tuple]:
+        """The messages that arrive within ``timeout``: ``("progress", k, candidates,
+        best)`` and ``("done", k, result, extra)`` (after which the worker is idle)."""
+        from multiprocessing.connection import wait
+
+        msgs = []
+        for conn in wait(self.conns, timeout):
+            try:
+                msg = conn.recv()
+            except EOFError:
+                raise RuntimeError("a restart attempt's worker process died") from None
+            if msg[0] == "done":
+                del self.running[msg[1]]
+            msgs.append(msg)
+        return msgs
+
+    def close(self) -> None:
+        """End the workers; attempts still running are discarded."""
+        busy = set(self.running.values())
+        for w, (c, p) in enumerate(zip(self.conns, self.procs)):
+            if w in busy:
+                p.kill()
+            else:
+                try:
+                    c.send(None)
+                except (OSError, BrokenPipeError):
+                    pass
+            c.close()
+        for p in self.procs:
+            p.join(timeout=2)
+            if p.is_alive():
+                p.kill()
+        self.conns, self.procs, self.running = [], [], {}

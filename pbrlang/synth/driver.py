@@ -23,7 +23,7 @@ from pbrlang.fileio import write_atomic
 from pbrlang.lang import ast as A
 from pbrlang.lang.parser import parse
 from pbrlang.lang.printer import print_program
-from pbrlang.parallel import PoolLeaves, evaluator
+from pbrlang.parallel import PoolAttempts, PoolLeaves, evaluator
 from pbrlang.runtime.outcome import Budget
 from pbrlang.synth.complete import PBRProg, ProgResult, SearchConfig, SearchStats
 from pbrlang.synth.enum import EnumR, EnumS
@@ -265,39 +265,138 @@ def run_attempts(task: Task, domain: Domain, sketch: str | None, seed: int, meth
     candidate budget is spent.  The limits count candidates, so a run seed gives the same
     attempts and program on any machine, unless the time budget cuts the last one.  The
     result is the solved attempt's (else the best training reward's), with the counts of
-    all attempts; without the key there is one attempt, the plain search.
+    all attempts; without the key there is one attempt, the plain search.  With several
+    workers, the attempts may run side by side (:func:`parallel_restarts`).
     """
     if not task.restart_candidates:
         return Search(task, domain, sketch, seed, method, workers).run(progress, should_stop)
+    if workers > 1 and domain.id and parallel_restarts(task):
+        return _parallel_attempts(task, domain, sketch, seed, method, workers, progress, should_stop)
     start = time.perf_counter()
-    total = SearchStats()
-    attempts: list[dict] = []
-    best: tuple[ProgResult, dict] | None = None
+    done: list[tuple[ProgResult, dict]] = []
     spent = 0
     for k in itertools.count():
         left_time = task.time_budget_s - (time.perf_counter() - start)
         left_cands = task.max_candidates - spent
-        if left_time <= 0 or left_cands <= 0:
+        if k and (left_time <= 0 or left_cands <= 0):
             break
         limit = min(attempt_limit(task, k), left_cands)
         attempt_task = dataclasses.replace(task, time_budget_s=left_time, max_candidates=limit)
-        run_seed = seed + RESTART_STRIDE * k
-        result, extra = Search(attempt_task, domain, sketch, run_seed, method, workers).run(progress, should_stop)
+        done.append(Search(attempt_task, domain, sketch, seed + RESTART_STRIDE * k, method, workers).run(
+            progress, should_stop))
+        spent += done[-1][0].stats.candidates
+        if done[-1][0].status in ("solved", "interrupted"):
+            break
+    return _outcome(done, seed)
+
+
+def parallel_restarts(task: Task) -> bool:
+    """Whether the task's attempts run side by side (``parallel_restarts``; unset: for
+    equal attempts and Luby's, whose many short attempts gain more from it than one
+    search gains from its workers)."""
+    if task.parallel_restarts is not None:
+        return task.parallel_restarts
+    return task.restart_schedule == "luby" or task.restart_growth == 1
+
+
+def _parallel_attempts(task: Task, domain: Domain, sketch: str | None, seed: int, method: str, workers: int,
+                       progress=None, should_stop=None) -> tuple[ProgResult, dict]:
+    """:func:`run_attempts` with attempts side by side, one per worker, each serial: attempt
+    k + 1 starts before attempt k has failed.  The result is the first attempt that
+    solves once all before it have not, exactly as one after another (unless the time
+    budget cuts an attempt); later attempts still running are dropped.  An attempt whose
+    candidate limit depends on what the ones before it spend (``max_candidates``) waits
+    for them.  The search time is the wall time until the result is known."""
+    start = time.perf_counter()
+    pool = PoolAttempts(domain.id, domain.env_args, sketch, method, workers)
+    done: dict[int, tuple[ProgResult, dict]] = {}
+    limits: dict[int, int] = {}
+    live = AttemptsView()
+    k = 0
+    launching = True
+    try:
+        while True:
+            j = 0
+            while j in done and done[j][0].status not in ("solved", "interrupted"):
+                j += 1
+            while launching and j not in done and pool.idle():
+                before = [done[i][0].stats.candidates if i in done else limits[i] for i in range(k)]
+                left_cands = task.max_candidates - sum(before)
+                if left_cands < attempt_limit(task, k) and len(done) < k:
+                    break  # its limit depends on what the attempts running spend
+                left_time = task.time_budget_s - (time.perf_counter() - start)
+                if k and (left_time <= 0 or left_cands <= 0):
+                    launching = False
+                    break
+                limits[k] = min(attempt_limit(task, k), left_cands)
+                pool.start(k, dataclasses.replace(task, time_budget_s=left_time, max_candidates=limits[k]),
+                           seed + RESTART_STRIDE * k)
+                k += 1
+            if j in done or not pool.running:
+                elapsed = time.perf_counter() - start
+                break  # decided: attempt j solved (or was interrupted), or nothing is left to run
+            if launching and should_stop is not None and should_stop():
+                launching = False
+                for r in pool.running:
+                    pool.stop(r)
+            for msg in pool.receive(0.1):
+                if msg[0] == "done":
+                    done[msg[1]] = (msg[2], msg[3])
+                    live.candidates[msg[1]] = msg[2].stats.candidates
+                    live.best = max(live.best, msg[2].train_reward)
+                else:
+                    live.candidates[msg[1]] = msg[2]
+                    live.best = max(live.best, msg[3])
+            if progress is not None:
+                live.running = tuple(sorted(pool.running))
+                progress(live)
+    finally:
+        pool.close()
+    used = [done[i] for i in range(min(j + 1, len(done)))]
+    result, extra = _outcome(used, seed)
+    stats = dataclasses.replace(result.stats, elapsed=elapsed)
+    return dataclasses.replace(result, stats=stats), {**extra, "attempt_workers": workers}
+
+
+class AttemptsView:
+    """What the progress display shows of attempts side by side."""
+
+    def __init__(self):
+        self.candidates: dict[int, int] = {}
+        self.best = float("-inf")
+        self.running: tuple[int, ...] = ()
+
+    @property
+    def stats(self) -> SearchStats:
+        return SearchStats(candidates=sum(self.candidates.values()))
+
+
+def _outcome(done: list[tuple[ProgResult, dict]], seed: int) -> tuple[ProgResult, dict]:
+    """The result of attempts 0.. in order (``done``): the solved one's, else the best
+    training reward's, with the counts of all of them."""
+    total = SearchStats()
+    attempts: list[dict] = []
+    best: tuple[ProgResult, dict] | None = None
+    for k, (result, extra) in enumerate(done):
         st = result.stats
-        spent += st.candidates
         for f in dataclasses.fields(total):
             merge = max if f.name == "queue_max" else operator.add
             setattr(total, f.name, merge(getattr(total, f.name), getattr(st, f.name)))
-        attempts.append({"seed": run_seed, "status": result.status, "candidates": st.candidates,
+        attempts.append({"seed": seed + RESTART_STRIDE * k, "status": result.status, "candidates": st.candidates,
                          "search_time_s": round(st.elapsed, 4), "train_reward": result.train_reward})
         if best is None or result.status == "solved" or result.train_reward > best[0].train_reward:
             best = (result, extra)
-        if result.status in ("solved", "interrupted"):
-            break
     result, extra = best
     status = result.status if result.status == "solved" else attempts[-1]["status"]
     status = "budget" if status == "exhausted" else status  # the loop goes on after an exhausted attempt while budget is left
     return dataclasses.replace(result, status=status, stats=total), {**extra, "attempts": attempts}
+
+
+def search_best(search) -> float:
+    """The best reward a running search (PBR_Sket's tree or a PBR_Prog-like search) has reached."""
+    if hasattr(search, "best_reward"):
+        return search.best_reward
+    return search.best.quality if search.best is not None else float("-inf")
 
 
 def attempts_text(record: dict) -> str:

@@ -121,6 +121,11 @@ class Task:
     ``luby``: ``luby(k + 1)`` times (1, 1, 2, 1, 1, 2, 4, ...), for a step whose draws of
     training seeds solve it in widely different numbers of candidates (see
     :func:`~pbrlang.synth.driver.attempt_limit`)."""
+    parallel_restarts: bool | None = None
+    """Run the restart attempts side by side, one per worker (each attempt's search
+    serial), instead of one after another with the workers sharing each search; unset:
+    for equal attempts (``restart_growth = 1``) and Luby's (see
+    :func:`~pbrlang.synth.driver.parallel_restarts`).  The program is the same."""
     return_merge: bool = False
     """IF-MERGE may rejoin a solved branch at a later ``return`` (an extension; see
     :attr:`~pbrlang.synth.complete.SearchConfig.return_merge`)."""
@@ -236,6 +241,7 @@ _TYPES: dict[str, tuple[type, ...]] = {
     "restart_candidates": (int,),
     "restart_growth": (int, float),
     "restart_schedule": (str,),
+    "parallel_restarts": (bool,),
 }
 
 
