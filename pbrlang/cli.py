@@ -8,6 +8,7 @@ one-screen error on stderr and exits with status 2; never a traceback.  Set
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import sys
@@ -330,9 +331,19 @@ def cmd_synth(a: argparse.Namespace) -> int:
     from pbrlang.synth import curriculum as C
 
     if C.is_curriculum(a.task):
+        if a.lib is not None:
+            raise UsageError(f"{a.task}: --lib goes with a task file; a curriculum names its own library")
         return _synth_curriculum(a, C)
+    task = load_task(a.task)
+    if a.lib is not None:
+        task = dataclasses.replace(task, library=str(Path(a.lib).resolve()))
+    elif task.procedures and task.library is None:
+        raise UsageError(
+            f"{a.task}: 'procedures' offers library procedures, but the task has no library: "
+            "give --lib DIR (e.g. the library its curriculum wrote), or run its curriculum"
+        )
     task = with_overrides(
-        load_task(a.task),
+        task,
         time_budget_s=a.time_budget,
         max_candidates=a.max_candidates,
         eval_seeds=a.eval_seeds,
@@ -631,6 +642,8 @@ def build_parser() -> argparse.ArgumentParser:
     y.add_argument("--lambda", dest="lam", type=float, metavar="L", help="structural-cost weight (overrides the task)")
     y.add_argument("--eval-scope", choices=["all", "progress"], help="seeds EVAL ranks by (overrides the task)")
     y.add_argument("--env-arg", action="append", default=[], metavar="K=V")
+    y.add_argument("--lib", metavar="DIR",
+                   help="library directory whose procedures the task is offered (a curriculum step on its own)")
     y.set_defaults(func=cmd_synth)
 
     b = sub.add_parser("bench", help="regenerate the paper's tables (Karel: 1, 2, 4, 5, 6, 7; MiniGrid: Fig. 21, Table 8)")

@@ -49,6 +49,21 @@ def test_synth_bad_inputs(tmp_path):
                        "searches for its own sketch")
 
 
+def test_synth_a_curriculum_step_on_its_own_takes_its_library_from_lib(tmp_path):
+    """A step's ``procedures`` need a library: without one the run stops with a clean error
+    (not a search that silently lacks them); ``--lib DIR`` gives it."""
+    step = tmp_path / "step.toml"
+    step.write_text((TASKS / "fourcorners.toml").read_text().replace("threshold = 1.0", 'procedures = ["walk"]\nthreshold = 1.0'))
+    assert_clean_error(pbr("synth", step, "--out", tmp_path), "'procedures' offers library procedures", "--lib DIR")
+    assert_clean_error(pbr("synth", step, "--lib", tmp_path / "nope", "--out", tmp_path), "no such library directory")
+    lib = tmp_path / "lib"
+    lib.mkdir()
+    (lib / "walk.pbr").write_text("def walk() {\n    move();\n}\n")
+    r = pbr("synth", step, "--lib", lib, "--out", tmp_path, "--json", "--eval-seeds", "10", "--max-candidates", "200")
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["task"] == "step"
+
+
 @pytest.mark.parametrize("extra", [(), ("--no-sketch", "--workers", "2")], ids=["prog", "pbr-with-pool"])
 def test_synth_sigterm_writes_best_so_far(tmp_path, extra):
     # CleanHouse without pickUp(marker) is never solved, so the search is still running at the signal
