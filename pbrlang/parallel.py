@@ -1,11 +1,11 @@
-"""Local process pools behind the evaluator and leaf-search interfaces.
+"""Local process pools behind the evaluator, leaf-search and restart-attempt interfaces.
 
 :class:`PoolEvaluator` evaluates a program over seeds in chunks on worker
 processes; :class:`PoolLeaves` keeps leaf sketches' searches alive in workers,
 so MCTS can resume them there; :class:`PoolAttempts` runs restart attempts side
 by side.  Workers rebuild the domain from its id and
 env args, so nothing but plain data crosses process boundaries, and a cluster
-backend can implement the same two interfaces.  Results are per seed, per
+backend can implement the same interfaces.  Results are per seed, per
 leaf and per attempt exactly what the serial classes give.
 """
 
