@@ -112,12 +112,15 @@ class Domain(ABC):
 
 @dataclass(frozen=True)
 class DomainSpec:
-    """A registry entry: id, lazy entry point, default env args, one-line summary."""
+    """A registry entry: id, lazy entry point, default env args, one-line summary, group."""
 
     id: str
     entry_point: str
     kwargs: dict[str, Any] = field(default_factory=dict)
     summary: str = ""
+    group: str = "task"
+    """``task`` (a benchmark task of the paper), ``curriculum`` (a hand-written curriculum
+    step) or ``validation`` (a world only validation checks run in); ``pbrlang envs`` groups by it."""
 
 
 class UnknownDomain(KeyError):
@@ -131,9 +134,14 @@ class BadEnvArg(ValueError):
 _REGISTRY: dict[str, DomainSpec] = {}
 
 
-def register(id: str, entry_point: str, summary: str = "", **kwargs: Any) -> None:
+GROUPS = ("task", "curriculum", "validation")
+
+
+def register(id: str, entry_point: str, summary: str = "", group: str = "task", **kwargs: Any) -> None:
     """Register domain ``id``: ``entry_point`` is ``"module:callable"`` returning a Domain."""
-    _REGISTRY[id] = DomainSpec(id, entry_point, dict(kwargs), summary)
+    if group not in GROUPS:
+        raise ValueError(f"group {group!r} is not one of {', '.join(GROUPS)}")
+    _REGISTRY[id] = DomainSpec(id, entry_point, dict(kwargs), summary, group)
 
 
 def registered() -> list[DomainSpec]:

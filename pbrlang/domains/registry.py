@@ -48,6 +48,13 @@ register(
 )
 
 _MG = "pbrlang.domains.minigrid.tasks"
+# The paper's MiniGrid tasks (Fig. 20) and FindObject; the validation worlds are other layouts
+# that curriculum steps are checked in; every other id is a hand-written curriculum step.
+_MG_TASKS = {
+    "minigrid-findobject", "minigrid-crossing", "minigrid-lavacrossing",
+    "minigrid-multiroom", "minigrid-lockedroom", "minigrid-doorkey", "minigrid-unlockpickup",
+}
+_MG_VALIDATION = {"minigrid-unlockpickup-key", "minigrid-unlockpickup-door"}
 for _id, _cls, _summary in (
     ("minigrid-findobject", "FindObject", "MiniGrid: reach the goal in one room (curriculum step 1, 8x8)"),
     ("minigrid-crossing", "Crossing", "MiniGrid SimpleCrossing: reach the goal through a gap in a wall (9x9)"),
@@ -79,4 +86,5 @@ for _id, _cls, _summary in (
     ("minigrid-unlockpickup-drop", "UnlockPickupDrop", "MiniGrid UnlockPickup from the unlocked door, key in hand, until the key is put down, facing the door (curriculum step)"),
     ("minigrid-unlockpickup-enter", "UnlockPickupEnter", "MiniGrid UnlockPickup from the unlocked door, key in hand, until the agent is in the box room, key put down and door shut (curriculum step)"),
 ):
-    register(_id, f"{_MG}:{_cls}", summary=_summary)
+    _group = "task" if _id in _MG_TASKS else "validation" if _id in _MG_VALIDATION else "curriculum"
+    register(_id, f"{_MG}:{_cls}", summary=_summary, group=_group)
