@@ -28,16 +28,14 @@ from typing import Callable
 
 from pbrlang.domains.base import make
 from pbrlang.lang import ast as A
-from pbrlang.lang.errors import Diagnostic, PbrError
 from pbrlang.lang.parser import parse
 from pbrlang.runtime.evaluate import SerialEvaluator
 from pbrlang.runtime.outcome import Budget
 from pbrlang.synth import driver
 from pbrlang.synth.library import load_library
 from pbrlang.synth.lift import lift, write_procedure
-from pbrlang.synth.task import Task, check_task, load_task, with_overrides
+from pbrlang.synth.task import Task, check_task, load_task, read_curriculum, with_overrides
 
-_KEYS = {"curriculum": list, "library": str, "verify_seeds": int}
 CALL_HEADER = re.compile(r"^// call: (\w+)\(([^)]*)\)$", re.M)
 
 
@@ -58,20 +56,7 @@ def is_curriculum(path: str | Path) -> bool:
 
 def load_curriculum(path: str | Path) -> Curriculum:
     path = Path(path)
-    raw = tomllib.loads(path.read_text(encoding="utf-8"))
-    for key, value in raw.items():
-        if key not in _KEYS:
-            raise PbrError(Diagnostic(f"unknown key {key!r} in a curriculum file", str(path),
-                                      hint="allowed keys: " + ", ".join(sorted(_KEYS))))
-        if isinstance(value, bool) or not isinstance(value, _KEYS[key]):
-            raise PbrError(Diagnostic(f"{key!r} has the wrong type: {value!r}", str(path)))
-    if not raw.get("curriculum") or not all(isinstance(t, str) for t in raw["curriculum"]):
-        raise PbrError(Diagnostic("'curriculum' must be a non-empty list of task files", str(path)))
-    def near(p: str) -> Path:  # relative to the curriculum file, without "a/../"
-        return Path(os.path.normpath(path.parent / p))
-
-    return Curriculum(path, tuple(near(t) for t in raw["curriculum"]), near(raw.get("library", "lib")),
-                      raw.get("verify_seeds", 100))
+    return Curriculum(path, *read_curriculum(path))
 
 
 @dataclass

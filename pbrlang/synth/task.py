@@ -64,8 +64,9 @@ class Key:
     """The key in that table (empty: the field's own name)."""
     kind: str
     """``text``, ``name``, ``int``, ``number``, ``bool``, ``choice``, ``table``, or a list:
-    ``calls`` (names or ground calls), ``names`` (identifiers), ``ids`` (domain ids)."""
+    ``calls`` (names or ground calls), ``names`` (identifiers), ``ids`` (domain ids), ``files``."""
     lo: float | None = None
+    """The least value (for a list: 1, it may not be empty)."""
     hi: float | None = None
     above: bool = False
     """The bound ``lo`` is excluded (``0 < threshold``)."""
@@ -284,6 +285,7 @@ def allowed(key: Key) -> str:
         "calls": f"a {'non-empty ' if key.lo else ''}list of names or calls like present(marker)",
         "names": "a list of procedure names",
         "ids": "a list of domain ids",
+        "files": "a non-empty list of task files",
     }[key.kind]
 
 
@@ -311,9 +313,9 @@ def problem(key: Key, value: Any) -> str | None:
         return None if isinstance(value, dict) else bad
     if not isinstance(value, (list, tuple)) or not all(isinstance(v, str) for v in value):
         return bad
+    if key.lo and not value:
+        return bad
     if k == "calls":
-        if key.lo and not value:
-            return bad
         for v in value:
             try:
                 _split_call(v)
@@ -331,7 +333,7 @@ def _shown(value: Any) -> str:
 
 
 def _value(key: Key, value: Any) -> Any:
-    return tuple(value) if key.kind in ("calls", "names", "ids") else value
+    return tuple(value) if isinstance(value, list) else value
 
 
 Where = tuple[str, ...]
@@ -497,7 +499,7 @@ def validate(task: Task, fail: Fail) -> None:
 def _bad_args(env: str, args: dict[str, Any], where: Where, e: Exception, fail: Fail) -> NoReturn:
     if not isinstance(e, (BadEnvArg, TypeError, ValueError, AssertionError, OverflowError, MemoryError)):
         raise e
-    named = [k for k in args if re.search(rf"\b{re.escape(str(k))}\b", str(e))]
+    named = [k for k in args if re.search(rf"\b{re.escape(str(k))}\b", str(e))] or list(args)[:len(args) == 1]
     detail = str(e) or f"{env} cannot be built with them ({type(e).__name__})"
     fail(where + tuple(named[:1]), f"bad env args {args} for {env}: {detail}",
          f"see `pbrlang envs --show {env}`")
@@ -558,7 +560,7 @@ def with_overrides(task: Task, **changes: Any) -> Task:
     return dataclasses.replace(task, **{k: v for k, v in changes.items() if v is not None})
 
 
-_CURRICULUM = {"curriculum": Key("", "curriculum", "ids"), "library": Key("", "library", "text"),
+_CURRICULUM = {"curriculum": Key("", "curriculum", "files", lo=1), "library": Key("", "library", "text"),
                "verify_seeds": Key("", "verify_seeds", "int", lo=1, hi=1_000_000)}
 
 
@@ -577,8 +579,8 @@ def read_curriculum(path: str | Path) -> tuple[tuple[Path, ...], Path, int]:
         if why is not None:
             fail((name,), f"'{name}' {why}")
     steps = raw.get("curriculum")
-    if not steps:
-        fail(("curriculum",), "'curriculum' must be a non-empty list of task files")
+    if steps is None:
+        fail((), "missing key 'curriculum' (the task files in order)")
 
     def near(p: str) -> Path:  # relative to the curriculum file, without "a/../"
         return Path(os.path.normpath(path.parent / p))

@@ -10,9 +10,9 @@ name = "find"
 actions = ["move", "turnRight"]
 predicates = ["frontIsClear", "rightIs(goal)"]
 sketch = "while (not rightIs(goal)) { ??C1 } ??C2"
-validation_seeds = 20
-time_budget_s = 30
-out_dir = "out"
+validation.seeds = 20
+search.time_budget_s = 30
+output.dir = "out"
 """
 AGAIN = """env = "minigrid-findobject"
 env_args = {size = 5}
@@ -20,8 +20,8 @@ name = "find-again"
 sketch = "??C"
 actions = ["move"]
 predicates = ["frontIsClear"]
-time_budget_s = 30
-out_dir = "out"
+search.time_budget_s = 30
+output.dir = "out"
 """
 
 

@@ -53,7 +53,7 @@ def test_synth_a_curriculum_step_on_its_own_takes_its_library_from_lib(tmp_path)
     """A step's ``procedures`` need a library: without one the run stops with a clean error
     (not a search that silently lacks them); ``--lib DIR`` gives it."""
     step = tmp_path / "step.toml"
-    step.write_text((TASKS / "fourcorners.toml").read_text().replace("threshold = 1.0", 'procedures = ["walk"]\nthreshold = 1.0'))
+    step.write_text((TASKS / "fourcorners.toml").read_text().replace('preset = "karel"', 'preset = "karel"\nprocedures = ["walk"]'))
     assert_clean_error(pbr("synth", step, "--out", tmp_path), "'procedures' offers library procedures", "--lib DIR")
     assert_clean_error(pbr("synth", step, "--lib", tmp_path / "nope", "--out", tmp_path), "no such library directory")
     lib = tmp_path / "lib"
@@ -69,7 +69,8 @@ def test_synth_sigterm_writes_best_so_far(tmp_path, extra):
     # CleanHouse without pickUp(marker) is never solved, so the search is still running at the signal
     # (the task itself was once solved within the 4 s on a fresh clone)
     task = tmp_path / "nopick.toml"
-    task.write_text((TASKS / "cleanhouse.toml").read_text().replace('"pickUp(marker)", ', ""))
+    task.write_text((TASKS / "cleanhouse.toml").read_text().replace(
+        'preset = "karel"', 'preset = "karel"\nactions = ["move", "turnLeft", "turnRight", "put(marker)", "return"]'))
     assert "pickUp" not in task.read_text()
     proc = subprocess.Popen(
         [sys.executable, "-m", "pbrlang", "synth", str(task), "--out", str(tmp_path),
@@ -88,7 +89,7 @@ def test_synth_sigterm_writes_best_so_far(tmp_path, extra):
 
 def test_synth_full_pbr_without_sketch(tmp_path):
     task = tmp_path / "fc.toml"
-    task.write_text('env = "karel-fourcorners"\neval_seeds = 20\ntime_budget_s = 60\n')
+    task.write_text('env = "karel-fourcorners"\noutput.eval_seeds = 20\nsearch.time_budget_s = 60\n')
     r = pbr("synth", task, "--out", tmp_path, "--json", "--workers", "2")
     assert r.returncode == 0, r.stderr
     rec = json.loads(r.stdout)

@@ -9,15 +9,15 @@ STEP1 = """env = "karel-fourcorners"
 name = "corners"
 sketch = "while (not present(marker)) { ??C1 } ??C2"
 actions = ["move", "turnLeft", "put(marker)"]
-eval_seeds = 20
-out_dir = "out"
+output.eval_seeds = 20
+output.dir = "out"
 """
 STEP2 = """env = "karel-fourcorners"
 name = "corners-again"
 sketch = "??C"
 actions = ["move"]
-eval_seeds = 20
-out_dir = "out"
+output.eval_seeds = 20
+output.dir = "out"
 """
 
 
@@ -125,7 +125,7 @@ def test_library_procedures_are_offered_on_the_objects_the_task_names(tmp_path):
 
 def test_an_unsolved_step_is_reported_and_not_lifted(tmp_path):
     (tmp_path / "a.toml").write_text(STEP1.replace('actions = ["move", "turnLeft", "put(marker)"]',
-                                                   'actions = ["turnLeft"]\nmax_candidates = 50'))
+                                                   'actions = ["turnLeft"]\nsearch.max_candidates = 50'))
     (tmp_path / "b.toml").write_text(STEP1.replace('name = "corners"', 'name = "corners2"'))
     cur = tmp_path / "cur.toml"
     cur.write_text('curriculum = ["a.toml", "b.toml"]\nlibrary = "lib"\nverify_seeds = 20\n')

@@ -23,7 +23,7 @@ def task_dir(tmp_path):
     write_procedure(lift(load(PROGRAMS / "cleanhouse.pbr").program, "skill_1", domain.signature), tmp_path / "lib")
     (tmp_path / "t.toml").write_text(
         'env = "karel-cleanhouse"\nlibrary = "lib"\nsketch = "??C"\n'
-        'actions = ["move", "turnLeft", "skill_1(marker)"]\neval_seeds = 30\nout_dir = "out"\n')
+        'actions = ["move", "turnLeft", "skill_1(marker)"]\noutput.eval_seeds = 30\noutput.dir = "out"\n')
     return tmp_path
 
 
