@@ -382,7 +382,7 @@ def load_task(path: str | Path) -> Task:
     raw = _toml(path, source)
     preset = raw.pop("preset", None)
     if preset is not None:
-        if preset not in PRESETS:
+        if not isinstance(preset, str) or preset not in PRESETS:
             fail(("preset",), f"unknown preset {_shown(preset)}", f"presets: {', '.join(PRESETS)}")
         raw = _over(PRESETS[preset], raw)
     values: dict[str, Any] = {}
@@ -412,9 +412,17 @@ def load_task(path: str | Path) -> Task:
     return task
 
 
+MAX_BYTES = 1 << 20
+"""The largest task or curriculum file read (a task file is a few hundred bytes)."""
+
+
 def _read(path: str, what: str) -> str:
     try:
-        return Path(path).read_text(encoding="utf-8")
+        with open(path, "rb") as f:
+            data = f.read(MAX_BYTES + 1)
+        if len(data) > MAX_BYTES:
+            raise PbrError(Diagnostic(f"not a {what}: larger than {MAX_BYTES >> 20} MiB", path))
+        return data.decode("utf-8")
     except FileNotFoundError:
         raise PbrError(Diagnostic(f"no such {what}", path)) from None
     except (OSError, UnicodeDecodeError) as e:

@@ -121,6 +121,8 @@ def test_every_field_but_path_has_a_key():
                                                                "allowed keys in [search]:", "time_budget_s"]),
         ('env = "karel-harvester"\n[serach]\ncp = 1\n', ["t.toml:2:1", "unknown key 'serach'", "tables: [search]"]),
         ('env = "karel-harvester"\npreset = "karl"\n', ["t.toml:2:1", "unknown preset str 'karl'", "presets: karel"]),
+        ('env = "karel-harvester"\npreset = ["karel"]\n', ["t.toml:2:1", "unknown preset list ['karel']"]),
+        ('env = "karel-harvester"\n' + "#" * (1 << 20), ["not a task file: larger than 1 MiB"]),
     ],
 )
 def test_bad_task_files(tmp_path, text, fragments):
