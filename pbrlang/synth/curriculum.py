@@ -21,20 +21,20 @@ from __future__ import annotations
 import dataclasses
 import os
 import re
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
 from pbrlang.domains.base import make
 from pbrlang.lang import ast as A
+from pbrlang.lang.errors import PbrError
 from pbrlang.lang.parser import parse
 from pbrlang.runtime.evaluate import SerialEvaluator
 from pbrlang.runtime.outcome import Budget
 from pbrlang.synth import driver
 from pbrlang.synth.library import load_library
 from pbrlang.synth.lift import lift, write_procedure
-from pbrlang.synth.task import Task, check_task, load_task, read_curriculum, with_overrides
+from pbrlang.synth.task import Task, check_task, load_task, read_curriculum, read_toml, with_overrides
 
 CALL_HEADER = re.compile(r"^// call: (\w+)\(([^)]*)\)$", re.M)
 
@@ -49,8 +49,8 @@ class Curriculum:
 
 def is_curriculum(path: str | Path) -> bool:
     try:
-        return "curriculum" in tomllib.loads(Path(path).read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return "curriculum" in read_toml(path)
+    except PbrError:
         return False
 
 

@@ -300,7 +300,7 @@ def problem(key: Key, value: Any) -> str | None:
     if k in ("int", "number"):
         if not isinstance(value, int if k == "int" else (int, float)):
             return bad
-        if not math.isfinite(value) or value < key.lo or value > key.hi or (key.above and value == key.lo):
+        if isinstance(value, float) and not math.isfinite(value) or value < key.lo or value > key.hi or (key.above and value == key.lo):
             return bad
         return None
     if k in ("text", "name", "choice"):
@@ -327,6 +327,11 @@ def problem(key: Key, value: Any) -> str | None:
 
 
 def _shown(value: Any) -> str:
+    if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > 200:
+        try:
+            return f"an integer of {len(str(abs(value)))} digits"
+        except ValueError:  # more digits than Python converts
+            return "an integer of over 4300 digits"
     text = repr(value) if not isinstance(value, float) or math.isfinite(value) else str(value)
     text = text if len(text) <= 60 else text[:57] + "..."
     return text if isinstance(value, (int, float)) and not isinstance(value, bool) else f"{type(value).__name__} {text}"
@@ -429,10 +434,15 @@ def _read(path: str, what: str) -> str:
         raise PbrError(Diagnostic(f"cannot read {what}: {e}", path)) from None
 
 
+def read_toml(path: str | Path, what: str = "task file") -> dict[str, Any]:
+    """The TOML table in ``path``: read at most :data:`MAX_BYTES`, a syntax error positioned."""
+    return _toml(str(path), _read(str(path), what))
+
+
 def _toml(path: str, source: str) -> dict[str, Any]:
     try:
         return tomllib.loads(source)
-    except tomllib.TOMLDecodeError as e:
+    except ValueError as e:  # a TOMLDecodeError, or an integer of more digits than Python converts
         m = re.search(r"line (\d+), column (\d+)", str(e))
         line, col = (int(m.group(1)), int(m.group(2))) if m else (None, None)
         raise PbrError(Diagnostic(f"TOML syntax error: {str(e).split(' (at')[0]}", path, line, col, source)) from None
@@ -598,7 +608,7 @@ def read_curriculum(path: str | Path) -> tuple[tuple[Path, ...], Path, int]:
     for file in files:
         if not file.is_file():
             fail(("curriculum",), f"no such task file {str(file)!r} in 'curriculum'")
-        if "curriculum" in _toml(str(file), _read(str(file), "task file")):
+        if "curriculum" in read_toml(file):
             fail(("curriculum",), f"{str(file)!r} in 'curriculum' is a curriculum, not a task file")
         proc = re.sub(r"\W", "_", load_task(file).name)
         if proc in seen:

@@ -121,6 +121,7 @@ def test_every_field_but_path_has_a_key():
                                                                "allowed keys in [search]:", "time_budget_s"]),
         ('env = "karel-harvester"\n[serach]\ncp = 1\n', ["t.toml:2:1", "unknown key 'serach'", "tables: [search]"]),
         ('env = "karel-harvester"\npreset = "karl"\n', ["t.toml:2:1", "unknown preset str 'karl'", "presets: karel"]),
+        ('env = "karel-harvester"\nhorizon = ' + "9" * 5000 + "\n", ["t.toml", "TOML syntax error: Exceeds the limit"]),
         ('env = "karel-harvester"\npreset = ["karel"]\n', ["t.toml:2:1", "unknown preset list ['karel']"]),
         ('env = "karel-harvester"\n' + "#" * (1 << 20), ["not a task file: larger than 1 MiB"]),
     ],
@@ -168,6 +169,7 @@ def test_a_key_of_the_flat_layout_is_told_where_it_moved(tmp_path, text, fragmen
         ("search.time_budget_s = nan", "not nan"),
         ("search.time_budget_s = inf", "not inf"),
         ("mcts.sim_candidates = 9223372036854775807", "'mcts.sim_candidates' must be an integer from 1 to 1_000_000"),
+        ("mcts.sim_candidates = 1" + "0" * 100, "not an integer of 101 digits"),
         ("search.max_candidates = 0", "'search.max_candidates' must be an integer from 1 to 10_000_000_000"),
         ("search.max_candidates = 99999999999", "not 99999999999"),
         ("search.train_seeds = 1001", "'search.train_seeds' must be an integer from 1 to 1_000, not 1001"),
@@ -357,3 +359,7 @@ def test_a_curriculum_checks_every_step_before_the_first_runs(tmp_path):
             load_curriculum(cur)
         for f in fragments:
             assert f in e.value.render(), e.value.render()
+
+
+def test_synth_refuses_an_endless_file():
+    assert_clean_error(pbr("synth", "/dev/zero"), "/dev/zero: error: not a task file: larger than 1 MiB")
