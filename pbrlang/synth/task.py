@@ -164,7 +164,8 @@ class Task:
     restart_growth: float = field(default=2.0, metadata=at("restarts", "number", "growth", lo=1, hi=100))
     """The factor by which each restart's candidate budget grows (1: equal attempts, for
     a step whose search either finishes quickly or stalls, whatever the training seeds)."""
-    restart_schedule: str = field(default="geometric", metadata=at("restarts", "choice", "schedule", choices=("geometric", "luby")))
+    restart_schedule: str = field(default="geometric",
+                                  metadata=at("restarts", "choice", "schedule", choices=("geometric", "luby")))
     """``geometric``: attempt k gets ``restart_growth ** k`` times ``restart_candidates``;
     ``luby``: ``luby(k + 1)`` times (1, 1, 2, 1, 1, 2, 4, ...), for a step whose draws of
     training seeds solve it in widely different numbers of candidates (see
@@ -300,7 +301,9 @@ def problem(key: Key, value: Any) -> str | None:
     if k in ("int", "number"):
         if not isinstance(value, int if k == "int" else (int, float)):
             return bad
-        if isinstance(value, float) and not math.isfinite(value) or value < key.lo or value > key.hi or (key.above and value == key.lo):
+        if isinstance(value, float) and not math.isfinite(value):
+            return bad
+        if value < key.lo or value > key.hi or (key.above and value == key.lo):
             return bad
         return None
     if k in ("text", "name", "choice"):
@@ -474,7 +477,8 @@ def _attr(table: str, name: str, fail: Fail) -> str:
     if close:
         key = next(k for k in KEYS.values() if close[0] in (k.name, dotted(k)))
         mean = f"did you mean '{dotted(key)}'? "
-    fail(where, f"unknown key '{name}' in " + (f"[{table}]" if table else "the top of the file"), mean + _table_hint(table))
+    here = f"[{table}]" if table else "the top of the file"
+    fail(where, f"unknown key '{name}' in {here}", mean + _table_hint(table))
 
 
 def _table_hint(table: str) -> str:

@@ -10,7 +10,7 @@ from pbrlang.lang.errors import PbrError
 from pbrlang.lang.signature import Signature, SkillSig
 from pbrlang.synth.curriculum import is_curriculum, load_curriculum
 from pbrlang.synth.presets import PRESETS
-from pbrlang.synth.task import KEYS, Task, check_task, load_task, locate, override
+from pbrlang.synth.task import KEYS, NAME, Task, check_task, load_task, locate, override
 from tests.cli.test_cli import assert_clean_error, pbr
 
 TASKS = Path(__file__).parents[2] / "tasks"
@@ -288,13 +288,7 @@ def test_shipped_task_files_load():
     for f in files:
         task = load_task(f)
         check_task(task, make(task.env, **task.env_args).signature)
-        assert NAME_OK(task.name)
-
-
-def NAME_OK(name):
-    from pbrlang.synth.task import NAME
-
-    return NAME.fullmatch(name) is not None
+        assert NAME.fullmatch(task.name)
 
 
 def test_migrated_files_give_the_tasks_they_gave_before():
