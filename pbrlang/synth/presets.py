@@ -10,11 +10,11 @@ from __future__ import annotations
 from typing import Any
 
 
-def _merge(base: dict[str, Any], extra: dict[str, Any]) -> dict[str, Any]:
-    """``extra`` over ``base``, table by table."""
+def merge(base: dict[str, Any], extra: dict[str, Any]) -> dict[str, Any]:
+    """``extra`` over ``base``, key by key in every table: how a file's keys override its preset."""
     out = dict(base)
     for key, value in extra.items():
-        out[key] = _merge(out[key], value) if isinstance(value, dict) and isinstance(out.get(key), dict) else value
+        out[key] = merge(out[key], value) if isinstance(value, dict) and isinstance(out.get(key), dict) else value
     return out
 
 
@@ -33,14 +33,14 @@ _MINIGRID = {
 }
 """The paper's MiniGrid tasks (Fig. 20): restarts, validation seeds, 5000 evaluation seeds."""
 
-_MINIGRID_STEP = _merge(_MINIGRID, {
+_MINIGRID_STEP = merge(_MINIGRID, {
     "search": {"train_seeds": 15, "lambda": 0.1},
     "validation": {"seeds": 200},
     "mcts": {"max_loops": 1},
 })
 """A hand-written MiniGrid curriculum step: one behaviour (one loop), more training seeds."""
 
-_MINIGRID_SWEEP = _merge(_MINIGRID_STEP, {
+_MINIGRID_SWEEP = merge(_MINIGRID_STEP, {
     "mcts": {"nested_loops": False, "prune_start_loops": True, "stall": 0.8},
 })
 """A LockedRoom room-sweep step: PBR_Sket's extensions for sequences of loops."""

@@ -51,7 +51,7 @@ from typing import Any, Callable, NoReturn
 from pbrlang.domains.base import BadEnvArg, UnknownDomain, make, registered
 from pbrlang.lang.errors import Diagnostic, PbrError
 from pbrlang.lang.signature import Signature
-from pbrlang.synth.presets import PRESETS
+from pbrlang.synth.presets import PRESETS, merge
 
 
 @dataclass(frozen=True)
@@ -392,7 +392,7 @@ def load_task(path: str | Path) -> Task:
     if preset is not None:
         if not isinstance(preset, str) or preset not in PRESETS:
             fail(("preset",), f"unknown preset {_shown(preset)}", f"presets: {', '.join(PRESETS)}")
-        raw = _over(PRESETS[preset], raw)
+        raw = merge(PRESETS[preset], raw)
     values: dict[str, Any] = {}
     for name, value in raw.items():
         if name in TABLES:
@@ -449,15 +449,6 @@ def _toml(path: str, source: str) -> dict[str, Any]:
         m = re.search(r"line (\d+), column (\d+)", str(e))
         line, col = (int(m.group(1)), int(m.group(2))) if m else (None, None)
         raise PbrError(Diagnostic(f"TOML syntax error: {str(e).split(' (at')[0]}", path, line, col, source)) from None
-
-
-def _over(base: dict[str, Any], raw: dict[str, Any]) -> dict[str, Any]:
-    """The file's keys over its preset's, table by table."""
-    out = dict(base)
-    for name, value in raw.items():
-        both = name in TABLES and isinstance(value, dict) and isinstance(out.get(name), dict)
-        out[name] = {**out[name], **value} if both else value
-    return out
 
 
 def _attr(table: str, name: str, fail: Fail) -> str:
