@@ -321,19 +321,27 @@ def cmd_fmt(a: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def cmd_synth(a: argparse.Namespace) -> int:
-    import signal
+EXIT_UNSOLVED = 3
+"""``synth``: the search ended (budget, or nothing left to search) without solving the task."""
 
+PROGRESS_S = float(os.environ.get("PBRLANG_PROGRESS_S", "10"))
+"""Seconds between the plain progress lines ``synth`` prints when stderr is not a terminal."""
+
+
+def cmd_synth(a: argparse.Namespace) -> int:
     from pbrlang.parallel import default_workers
     from pbrlang.synth import driver
-    from pbrlang.synth.task import check_task, load_task, with_overrides
+    from pbrlang.synth.outputs import OutputError, OutputLock, check_dir
+    from pbrlang.synth.stops import Stops
+    from pbrlang.synth.task import check_task, load_task
 
     from pbrlang.synth import curriculum as C
 
+    overrides = _synth_overrides(a)
     if C.is_curriculum(a.task):
         if a.lib is not None:
             raise UsageError(f"{a.task}: --lib goes with a task file; a curriculum names its own library")
-        return _synth_curriculum(a, C)
+        return _synth_curriculum(a, C, overrides)
     task = load_task(a.task)
     if a.lib is not None:
         task = dataclasses.replace(task, library=str(Path(a.lib).resolve()))
@@ -342,123 +350,251 @@ def cmd_synth(a: argparse.Namespace) -> int:
             f"{a.task}: 'procedures' offers library procedures, but the task has no library: "
             "give --lib DIR (e.g. the library its curriculum wrote), or run its curriculum"
         )
-    task = with_overrides(
-        task,
-        time_budget_s=a.time_budget,
-        max_candidates=a.max_candidates,
-        eval_seeds=a.eval_seeds,
-        lam=a.lam,
-        eval_scope=a.eval_scope,
-    )
+    task = _override(task, overrides)
     domain = make_domain(task.env, {**task.env_args, **parse_env_args(a.env_arg)})
     driver.prepare(task, domain)  # library procedures join the DSL
     check_task(task, domain.signature)
     sketch = None if a.no_sketch else task.sketch
     if a.sketch is not None and a.no_sketch:
         raise UsageError("--sketch and --no-sketch contradict each other")
+    sketch_file = "<sketch>"
     if a.sketch is not None:
-        sketch = Path(a.sketch).read_text(encoding="utf-8") if Path(a.sketch).is_file() else a.sketch
-    method = {"sket+prog": "prog"}.get(a.method, a.method) if a.method else driver.default_method(sketch)
+        sketch, sketch_file = _sketch_argument(a.sketch)
+    method = driver.METHOD_ALIASES.get(a.method, a.method) if a.method else driver.default_method(sketch)
     if method not in driver.METHODS:
         raise UsageError(f"unknown --method {a.method!r}; choose from: {', '.join(driver.METHODS)}")
-    if method == "prog" and sketch is None:
+    takes = driver.METHODS[method].sketch
+    if takes == "required" and sketch is None:
         raise UsageError(
-            f"{a.task}: --method prog completes a given loop sketch: give one with --sketch or "
+            f"{a.task}: --method {method} completes a given loop sketch: give one with --sketch or "
             "`sketch = ...` in the task file, or use --method pbr to search for one"
         )
-    if method in ("pbr", "enums", "enumr", "enums+prog") and a.sketch is None:
+    if takes == "none":
+        if a.sketch is not None:
+            raise UsageError(f"--method {method} searches for its own sketch; --sketch goes with prog or sket+enumr")
         sketch = None  # these methods search sketches (or whole programs) themselves
-    if method in ("pbr", "enums", "enumr", "enums+prog") and a.sketch is not None:
-        raise UsageError(f"--method {method} searches for its own sketch; --sketch goes with prog or sket+enumr")
     if sketch is not None:
         try:
-            driver.sketch_program(sketch, domain, a.sketch if a.sketch and Path(a.sketch).is_file() else "<sketch>")
+            driver.sketch_program(sketch, domain, sketch_file)
         except ValueError as e:
             raise UsageError(f"bad sketch: {e}") from None
     if a.workers is not None and a.workers < 1:
         raise UsageError("--workers must be at least 1")
     workers = a.workers if a.workers is not None else default_workers()
     out_dir = Path(os.path.normpath(a.out if a.out else task.output_dir()))
-
-    stop = {"signal": None}
-
-    def on_signal(signum, frame):
-        stop["signal"] = signum
-
-    old = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
-    live = None
     try:
-        progress = None
-        if not a.json and err.is_terminal:
-            live, progress = _synth_display(task, driver.method_label(method, sketch))
-        s = driver.synthesize(task, domain, sketch, a.seed, progress, lambda: stop["signal"] is not None,
-                              method=method, workers=workers)
-    finally:
-        if live is not None:
-            live.stop()
-        for sig, handler in old.items():
-            signal.signal(sig, handler)
-    prog_path, json_path = driver.write_outputs(s, out_dir, a.annotate)
+        check_dir(out_dir)
+        with OutputLock(out_dir, task.name), Stops() as stops:
+            view = _SynthView(task, driver.method_label(method, sketch), stops, a.json)
+            try:
+                s = driver.synthesize(task, domain, sketch, a.seed, view.search, stops.requested,
+                                      eval_progress=view.evaluation, method=method, workers=workers)
+            finally:
+                view.close()
+            return _synth_report(a, s, out_dir, stops)
+    except OutputError as e:
+        raise UsageError(str(e)) from None
+
+
+def _synth_report(a: argparse.Namespace, s, out_dir: Path, stops) -> int:
+    """Write the run's program and record, print them, and give the exit status: 0 solved,
+    3 unsolved, 128 + the signal that stopped it, 1 when a worker died or nothing could be written."""
+    from pbrlang.synth import driver
+
+    r = s.record
+    try:
+        paths = driver.write_outputs(s, out_dir, a.annotate, overwrite=a.overwrite)
+    except OSError as e:
+        paths = None
+        why = e.strerror or str(e)
     if a.json:
-        print(json.dumps(s.record))
+        print(json.dumps(r))
     else:
         out.print(s.annotated_text if a.annotate else s.program_text, markup=False, end="")
-        r = s.record
+        solved = f"{r['seeds_solved']}/{len(r['train_seeds'])} seeds"
         out.print(
-            f"[bold]{r['status']}[/bold]: train reward {r['train_reward']:.4f} ({r['seeds_solved']}/{len(r['train_seeds'])} seeds), "
-            f"eval reward {r['eval_reward']:.4f} over {task.eval_seeds} seeds, success {r['eval_success_rate']:.1%}; "
-            f"{r['candidates']:,} candidates, {r['simulator_steps']:,} steps, {r['wall_time_s']:.2f} s"
+            f"[bold]{r['status']}[/bold]: train reward {r['train_reward']:.4f} ({solved}), {driver.eval_text(r)}"
+            + (f", success {r['eval_success_rate']:.1%}" if r["evaluated"] else "")
+            + f"; {r['candidates']:,} candidates, {r['simulator_steps']:,} steps, {r['wall_time_s']:.2f} s"
             + driver.attempts_text(r)
         )
         if r.get("sketch_found"):
             out.print(f"{r['method_label']}: sketch {r['sketch_found']} after {r['mcts_iterations']:,} MCTS iterations"
                       if "mcts_iterations" in r else f"{r['method_label']}: sketch {r['sketch_found']}", markup=False)
-        out.print(f"wrote {prog_path} and {json_path}", markup=False)
-    if stop["signal"] is not None:
-        err.print("interrupted: the best program so far and its record are written")
-        return 128 + int(stop["signal"])
-    return EXIT_OK
+    if paths is None:
+        if a.json:  # the program is in the record; say it on stderr too
+            err.print(s.program_text, markup=False, end="")
+        err.print(f"pbrlang synth: error: could not write the results to {out_dir}: {why}; "
+                  "the program is printed above", markup=False)
+        return EXIT_FAIL
+    if paths.kept is not None:
+        err.print(f"kept {paths.kept}, a better result than this run's ({r['status']}); wrote this one beside it "
+                  f"as {paths.program.name} and {paths.record.name} (--overwrite replaces it)", markup=False)
+    if not a.json:
+        out.print(f"wrote {paths.program} and {paths.record}", markup=False)
+    if r.get("error"):
+        err.print(f"pbrlang synth: error: {r['error']}; the best program so far is written", markup=False)
+        return EXIT_FAIL
+    if stops.signal is not None:
+        err.print("interrupted: the best program so far and its record are written"
+                  + ("" if r["evaluated"] else " (not evaluated)"), markup=False)
+        return 128 + int(stops.signal)
+    return EXIT_OK if r["status"] == "solved" else EXIT_UNSOLVED
 
 
-def _synth_curriculum(a: argparse.Namespace, C) -> int:
+def _sketch_argument(arg: str) -> tuple[str, str]:
+    """``--sketch``: the sketch text and its name in errors.  An argument that looks like a
+    path (it ends in ``.pbr``, or has a ``/`` and none of .pbr's punctuation) must be a file."""
+    from pbrlang.lang.parser import read_source
+
+    path = Path(arg)
+    looks_like_path = arg.endswith(".pbr") or ("/" in arg and not any(c in arg for c in "{}();? \n"))
+    if path.is_file() or looks_like_path:
+        return read_source(path), arg
+    return arg, "<sketch>"
+
+
+def _synth_overrides(a: argparse.Namespace) -> dict[str, Any]:
+    """The task settings given on the command line, held to the task file's bounds."""
+    import math
+
+    given = {"time_budget_s": (a.time_budget, "--time-budget"), "max_candidates": (a.max_candidates, "--max-candidates"),
+             "eval_seeds": (a.eval_seeds, "--eval-seeds"), "lam": (a.lam, "--lambda"),
+             "eval_scope": (a.eval_scope, "--eval-scope")}
+    for key, (value, flag) in given.items():
+        if value is None or key == "eval_scope":
+            continue
+        if key == "time_budget_s" and not (math.isfinite(value) and value > 0):
+            raise UsageError(f"{flag} must be a positive number of seconds, got {value:g}")
+        if key in ("max_candidates", "eval_seeds") and value < 1:
+            raise UsageError(f"{flag} must be at least 1, got {value}")
+        if key == "lam" and not (math.isfinite(value) and value >= 0):
+            raise UsageError(f"{flag} must be a finite number at least 0, got {value:g}")
+    return {key: value for key, (value, _) in given.items() if value is not None}
+
+
+def _override(task, overrides: dict[str, Any]):
+    """The task with the command line's settings (checked by :func:`_synth_overrides`)."""
+    return dataclasses.replace(task, **overrides)
+
+
+class _SynthView:
+    """What ``synth`` shows on stderr while it runs: a live line on a terminal (none with
+    ``--json``), else a plain line every :data:`PROGRESS_S` seconds; then the evaluation,
+    which a stop announces, shows the progress of, and skips when asked to."""
+
+    def __init__(self, task, label: str, stops, quiet: bool):
+        self.task, self.label, self.stops = task, label, stops
+        self.terminal = err.is_terminal
+        self.live, self.show = (None, None)
+        if self.terminal and not quiet:
+            self.live, self.show = _synth_display(task, label)
+        elif not self.terminal:
+            self.show = _plain_progress(task, label)
+        self.bar: LazyProgress | None = None
+        self.last = time.perf_counter()
+
+    def search(self, search) -> None:
+        if self.show is not None:
+            self.show(search)
+
+    def evaluation(self, n: int) -> None:
+        from pbrlang.synth.driver import EvaluationSkipped
+
+        if self.bar is None:  # the search has ended
+            self._stop_live()
+            seeds = self.task.eval_seeds
+            stopped = self.stops.signal is not None
+            if stopped and not self.stops.skip_evaluation:
+                err.print(f"stopping: evaluating the best program so far on {seeds:,} seeds "
+                          "(Ctrl-C again to skip the evaluation)", markup=False)
+            self.bar = LazyProgress(seeds, f"evaluating on {seeds:,} seeds", delay=0.0 if stopped else 1.5,
+                                    enabled=self.terminal)
+            self.stops.evaluating = True
+        if self.stops.skip_evaluation:
+            err.print("stopping: the evaluation is skipped; writing the best program so far", markup=False)
+            raise EvaluationSkipped
+        self.bar.advance(n)
+        now = time.perf_counter()
+        if not self.terminal and now - self.last >= PROGRESS_S:
+            self.last = now
+            err.print(f"evaluating: {self.bar.done:,}/{self.task.eval_seeds:,} seeds", markup=False)
+
+    def _stop_live(self) -> None:
+        if self.live is not None:
+            self.live.stop()
+            self.live = None
+
+    def close(self) -> None:
+        self._stop_live()
+        if self.bar is not None:
+            self.bar.close()
+        self.stops.evaluating = False
+
+
+def _progress_cells(search, task, label: str, elapsed: float) -> list[str]:
+    """The facts a progress line shows of a running search (any method's)."""
+    st = search.stats
+    best = search.best_reward
+    cells = [f"{task.name} {label}", f"best reward {best:.4f}" if best > float("-inf") else "best reward -"]
+    if hasattr(search, "running"):  # restart attempts side by side
+        cells.append(f"attempts running {', '.join(map(str, search.running)) or '-'}")
+    elif hasattr(search, "root"):  # PBR_Sket: the tree
+        cells += [f"MCTS iterations {st.iterations:,}", f"sketches {st.leaves:,}"]
+    else:
+        cells += [f"seeds solved {min(search.i, task.train_seeds)}/{task.train_seeds}", f"queue {len(search.queue):,}"]
+    return cells + [f"candidates {st.candidates:,}", f"{elapsed:.1f} s / {task.time_budget_s:g} s"]
+
+
+def _plain_progress(task, label: str):
+    """A progress callback that prints a plain line every :data:`PROGRESS_S` seconds."""
+    start = time.perf_counter()
+    last = [start]
+
+    def progress(search) -> None:
+        now = time.perf_counter()
+        if now - last[0] >= PROGRESS_S:
+            last[0] = now
+            err.print(", ".join(_progress_cells(search, task, label, now - start)), markup=False)
+
+    return progress
+
+
+def _synth_curriculum(a: argparse.Namespace, C, overrides: dict[str, Any]) -> int:
     """``pbrlang synth CURRICULUM.toml``: every task in order, each solved one lifted into the library."""
-    import signal
-
     from pbrlang.parallel import default_workers
     from pbrlang.synth import driver
+    from pbrlang.synth.stops import Stops
 
     cur = C.load_curriculum(a.task)
-    stop = {"signal": None}
 
-    def on_signal(signum, frame):
-        stop["signal"] = signum
-
-    old = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
     def display(task):
-        if a.json or not err.is_terminal:
-            return None, None
-        return _synth_display(task, driver.method_label(driver.default_method(task.sketch), task.sketch))
+        label = driver.method_label(driver.default_method(task.sketch), task.sketch)
+        if err.is_terminal:
+            return _synth_display(task, label) if not a.json else (None, None)
+        return None, _plain_progress(task, label)
 
-    overrides = {"time_budget_s": a.time_budget, "max_candidates": a.max_candidates, "eval_seeds": a.eval_seeds,
-                 "lam": a.lam, "eval_scope": a.eval_scope}
-    try:
+    def eval_progress(n: int) -> None:
+        if stops.skip_evaluation:
+            raise driver.EvaluationSkipped
+
+    with Stops() as stops:
         results = C.run_curriculum(cur, a.seed, a.workers or default_workers(),
                                    log=lambda line: err.print(line, markup=False),
-                                   should_stop=lambda: stop["signal"] is not None,
-                                   out_dir=Path(a.out) if a.out else None, display=display, overrides=overrides)
-    finally:
-        for sig, handler in old.items():
-            signal.signal(sig, handler)
+                                   should_stop=stops.requested,
+                                   out_dir=Path(a.out) if a.out else None, display=display, overrides=overrides,
+                                   overwrite=a.overwrite, eval_progress=eval_progress)
     if a.json:
         print(json.dumps([{"task": r.task, "status": r.status, "call": r.call, "eval_reward": r.eval_reward}
                           for r in results]))
     else:
         for r in results:
-            out.print(f"{r.task}: {r.status}, {r.call or 'not lifted'}, eval reward {r.eval_reward:.4f}", markup=False)
+            reward = f"eval reward {r.eval_reward:.4f}" if r.eval_reward is not None else "not evaluated"
+            out.print(f"{r.task}: {r.status}, {r.call or 'not lifted'}, {reward}", markup=False)
         out.print(f"library: {cur.library}", markup=False)
-    if stop["signal"] is not None:
-        return 128 + int(stop["signal"])
-    return EXIT_OK
+    if stops.signal is not None:
+        return 128 + int(stops.signal)
+    return EXIT_OK if results and results[-1].status in ("solved", "skipped") else EXIT_UNSOLVED
 
 
 def _synth_display(task, label: str):
@@ -469,23 +605,9 @@ def _synth_display(task, label: str):
     live.start()
 
     def progress(search) -> None:
-        st = search.stats
+        cells = _progress_cells(search, task, label, time.perf_counter() - start)
+        cells[0] = f"[bold]{task.name}[/bold] {label}"
         grid = Table.grid(padding=(0, 2))
-        cells = [f"[bold]{task.name}[/bold] {label}"]
-        if hasattr(search, "running"):  # restart attempts side by side
-            best = search.best
-            cells += [f"best reward {best:.4f}" if best > float("-inf") else "best reward -",
-                      f"attempts running {', '.join(map(str, search.running)) or '-'}"]
-        elif hasattr(search, "root"):  # PBR_Sket: the tree
-            best = search.best.quality if search.best is not None else float("-inf")
-            cells += [f"best reward {best:.4f}" if best > float("-inf") else "best reward -",
-                      f"MCTS iterations {st.iterations:,}", f"sketches {st.leaves:,}"]
-        else:
-            best = search.best_reward
-            cells += [f"best reward {best:.4f}" if best > float("-inf") else "best reward -",
-                      f"seeds solved {min(search.i, task.train_seeds)}/{task.train_seeds}",
-                      f"queue {len(search.queue):,}"]
-        cells += [f"candidates {st.candidates:,}", f"{time.perf_counter() - start:.1f} s / {task.time_budget_s:g} s"]
         grid.add_row(*cells)
         live.update(grid)
 
@@ -621,12 +743,17 @@ def build_parser() -> argparse.ArgumentParser:
     env_args(f, False)
     f.set_defaults(func=cmd_fmt)
 
-    y = sub.add_parser("synth", help="synthesize a program for a task file (PBR; or a baseline with --method)")
+    y = sub.add_parser("synth", help="synthesize a program for a task file (PBR; or a baseline with --method)",
+                       epilog="exit status: 0 solved, 3 not solved (budget spent or nothing left to search), "
+                       "2 bad input, 130 / 143 stopped by SIGINT / SIGTERM (the best program so far is written), "
+                       "1 an internal error or the results could not be written")
     y.add_argument("task", metavar="TASK.toml")
     y.add_argument("--sketch", metavar="SKETCH", help="loop sketch: .pbr text or a file (overrides the task's)")
     y.add_argument("--no-sketch", action="store_true", help="ignore the task's sketch (e.g. sket+enumr on MCTS sketches)")
     y.add_argument("--seed", type=int, default=0, help="run seed: picks the training seeds (default 0)")
     y.add_argument("--out", metavar="DIR", help="output directory (default: the task's out_dir)")
+    y.add_argument("--overwrite", action="store_true",
+                   help="replace the program already in --out even when it is better (default: write beside it)")
     y.add_argument("--annotate", action="store_true", help="print and write the program with inferred pre/postconditions")
     y.add_argument("--json", action="store_true", help="print the run record as one JSON object")
     y.add_argument(

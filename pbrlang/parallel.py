@@ -28,11 +28,27 @@ _CTX = mp.get_context("fork" if "fork" in mp.get_all_start_methods() and os.name
 reply on their pipe), spawn elsewhere."""
 
 
-def _ignore_interrupts() -> None:
-    """Workers leave Ctrl-C to the main process, which stops them and writes its results;
-    they end on SIGTERM (not the handler a forked CLI would pass on)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+def _worker_signals(stop=None) -> None:
+    """A worker passes SIGINT and SIGTERM on to the main process, which stops the run,
+    writes its results and ends the workers; the worker itself does not die of them (a
+    reply the main process waits for is never lost) but stops its current work when it
+    shares the pool's ``stop`` event.  So a signal to the whole process group (Ctrl-C,
+    ``timeout``, systemd, a scheduler) or to any one worker ends the run the same way.
+    The pools end their workers with SIGKILL."""
+    parent = os.getppid()
+
+    def forward(signum, frame):
+        if stop is not None:
+            stop.set()
+        if os.getppid() == parent:  # not a process that adopted an orphan
+            os.kill(parent, signum)
+
+    signal.signal(signal.SIGINT, forward)
+    signal.signal(signal.SIGTERM, forward)
+
+
+class WorkerLost(RuntimeError):
+    """A worker process died (killed, or out of memory) while the run needed it."""
 
 
 def default_workers() -> int:
@@ -74,12 +90,20 @@ class PoolEvaluator:
         size = max(1, len(seeds) // (self.workers * 4))
         chunks = [seeds[i : i + size] for i in range(0, len(seeds), size)]
         ev = Evaluation()
-        with ProcessPoolExecutor(self.workers, mp_context=_CTX, initializer=_ignore_interrupts) as pool:
+        pool = ProcessPoolExecutor(self.workers, mp_context=_CTX, initializer=_worker_signals)
+        try:
             futures = [pool.submit(_evaluate_chunk, domain.id, domain.env_args, program, c, budget) for c in chunks]
             for f, c in zip(futures, chunks):
                 ev.episodes.extend(f.result().episodes)
                 if progress is not None:
-                    progress(len(c))
+                    progress(len(c))  # may raise to abandon the evaluation
+        except BaseException:
+            processes = list((pool._processes or {}).values())
+            pool.shutdown(wait=False, cancel_futures=True)
+            for p in processes:
+                p.kill()
+            raise
+        pool.shutdown()
         return ev
 
 
@@ -90,23 +114,27 @@ def evaluator(workers: int):
 # ----- leaf searches --------------------------------------------------------------------
 
 
-def _leaf_worker(conn, env: str, env_args: dict, config, low: str) -> None:
+def _leaf_worker(conn, stop, env: str, env_args: dict, config, low: str) -> None:
     from pbrlang.synth.leaves import LeafWorker
 
-    _ignore_interrupts()
-    leaves = LeafWorker(make(env, **env_args), config, low)
-    while True:
-        while not conn.poll() and leaves.think_ahead(conn.poll):
-            pass  # waiting: run leaves ahead, or copy other workers' leaves
-        msg = conn.recv()
-        if msg is None:
-            break
-        kind, leaf, candidates, k = msg
-        if kind == "note":
-            leaves.note(leaf, candidates, k)
-        else:
-            conn.send((leaves.request(leaf, candidates, k), leaves.progress()))
-    conn.close()
+    _worker_signals(stop)
+    leaves = LeafWorker(make(env, **env_args), config, low, stop.is_set)
+    waiting = lambda: conn.poll() or stop.is_set()  # noqa: E731
+    try:
+        while True:
+            while not waiting() and leaves.think_ahead(waiting):
+                pass  # waiting: run leaves ahead, or copy other workers' leaves
+            msg = conn.recv()
+            if msg is None:
+                break
+            kind, leaf, candidates, k = msg
+            if kind == "note":
+                leaves.note(leaf, candidates, k)
+            else:
+                conn.send((leaves.request(leaf, candidates, k), leaves.progress()))
+    except (EOFError, OSError):
+        pass  # the main process has gone
+    os._exit(0)  # not freeing the searches' objects one by one: that can take seconds
 
 
 class PoolLeaves:
@@ -126,35 +154,50 @@ class PoolLeaves:
         self.asked: dict[tuple, int] = {}
         self.progress: list[dict[tuple, int]] = []
         """Simulations each worker has finished per leaf, as of its last reply."""
+        self.stop = None
+        """Set when the run is cut short: the workers then answer at once."""
 
     def _start(self) -> None:
+        self.stop = _CTX.Event()
         for _ in range(self.workers):
             parent, child = _CTX.Pipe()
-            p = _CTX.Process(target=_leaf_worker, args=(child, *self.args), daemon=True)
+            p = _CTX.Process(target=_leaf_worker, args=(child, self.stop, *self.args), daemon=True)
             p.start()
             child.close()
             self.conns.append(parent)
             self.procs.append(p)
             self.progress.append({})
 
-    def simulate(self, requests: list[tuple[tuple, int]]) -> list:
+    def simulate(self, requests: list[tuple[tuple, int]], cut: Callable[[], bool] | None = None) -> list:
+        from multiprocessing.connection import wait
+
         if not self.conns:
             self._start()
         # A round's requests are all sent before any reply is read, so different workers
         # run them at the same time.
         load = [0] * self.workers
-        sent: list[int] = []
-        for leaf, n in requests:
+        waiting: dict[int, list[int]] = {}
+        """Per worker, the requests it has still to answer (it answers in order)."""
+        for i, (leaf, n) in enumerate(requests):
             k = self.asked[leaf] = self.asked.get(leaf, 0) + 1
             w = min(range(self.workers), key=lambda i: (load[i] + max(0, k - self.progress[i].get(leaf, 0)), i))
             load[w] += max(1, k - self.progress[w].get(leaf, 0))
-            for i, conn in enumerate(self.conns):
-                conn.send(("request" if i == w else "note", leaf, n, k))
-            sent.append(w)
-        reports = []
-        for w in sent:
-            report, self.progress[w] = self.conns[w].recv()
-            reports.append(report)
+            for j, conn in enumerate(self.conns):
+                conn.send(("request" if j == w else "note", leaf, n, k))
+            waiting.setdefault(w, []).append(i)
+        reports: list = [None] * len(requests)
+        while waiting:
+            if cut is not None and not self.stop.is_set() and cut():
+                self.stop.set()
+            for conn in wait([self.conns[w] for w in waiting], 0.05):
+                w = self.conns.index(conn)
+                try:
+                    report, self.progress[w] = conn.recv()
+                except EOFError:
+                    raise WorkerLost(f"leaf-search worker {w} died") from None
+                reports[waiting[w].pop(0)] = report
+                if not waiting[w]:
+                    del waiting[w]
         return reports
 
     def close(self) -> None:
@@ -167,7 +210,7 @@ class PoolLeaves:
         for p in self.procs:
             p.join(timeout=2)
             if p.is_alive():
-                p.terminate()
+                p.kill()
         self.conns, self.procs = [], []
 
 
@@ -175,9 +218,9 @@ class PoolLeaves:
 
 
 def _attempt_worker(conn, env: str, env_args: dict, sketch, method: str) -> None:
-    from pbrlang.synth.driver import Search, search_best
+    from pbrlang.synth.driver import Search
 
-    _ignore_interrupts()
+    _worker_signals()
     domain = make(env, **env_args)  # kept from one attempt to the next, with its cache of starts
     while True:
         msg = conn.recv()
@@ -192,7 +235,7 @@ def _attempt_worker(conn, env: str, env_args: dict, sketch, method: str) -> None
             now = time.perf_counter()
             if now - last[0] >= 0.25:
                 last[0] = now
-                conn.send(("progress", k, search.stats.candidates, search_best(search)))
+                conn.send(("progress", k, search.stats.candidates, search.best_reward))
 
         result, extra = Search(task, domain, sketch, run_seed, method, 1).run(progress, conn.poll)
         conn.send(("done", k, result, extra))
@@ -241,7 +284,7 @@ class PoolAttempts:
             try:
                 msg = conn.recv()
             except EOFError:
-                raise RuntimeError("a restart attempt's worker process died") from None
+                raise WorkerLost("a restart attempt's worker process died") from None
             if msg[0] == "done":
                 del self.running[msg[1]]
             msgs.append(msg)

@@ -25,6 +25,7 @@ from typing import Callable
 from pbrlang.domains.base import Domain, make
 from pbrlang.gcpause import paused_gc
 from pbrlang.runtime.outcome import Budget
+from pbrlang.synth.loop import Limits, Status
 from pbrlang.synth.program import (
     Act, Hole, If, Program, Skip, While, chain_at, cost, find_pending_options, hole_path, plain_equal_outside,
     replace_hole,
@@ -125,7 +126,7 @@ class Entry:
 
 @dataclass
 class ProgResult:
-    status: str
+    status: Status
     """``solved`` (threshold on all N seeds), ``budget`` (time/candidates ran out),
     ``exhausted`` (queue empty) or ``interrupted``."""
     program: Program
@@ -445,23 +446,19 @@ class PBRProg:
 
     def _run(self, time_budget, max_candidates, progress, should_stop) -> ProgResult:
         start = time.perf_counter()
-        deadline = None if time_budget is None else start + time_budget
-        cand_limit = None if max_candidates is None else self.stats.candidates + max_candidates
+        limits = Limits(time_budget, max_candidates, should_stop, self.stats.candidates)
         last_report = 0.0
-        status = "budget"
+        status = Status.BUDGET
         if not self.started:
             self.started = True
             self._advance()
         while not self.solved:
             if not self.queue:
-                status = "exhausted"
+                status = Status.EXHAUSTED
                 break
-            if (deadline is not None and time.perf_counter() >= deadline) or (
-                cand_limit is not None and self.stats.candidates >= cand_limit
-            ):
-                break
-            if should_stop is not None and should_stop():
-                status = "interrupted"
+            stop = limits.reached(self.stats.candidates)
+            if stop is not None:
+                status = stop
                 break
             entry = heapq.heappop(self.queue)[-1]
             if entry.reward > self.best_reward:  # line 10
@@ -494,7 +491,7 @@ class PBRProg:
                 last_report = now
                 progress(self)
         if self.solved:
-            status = "solved"
+            status = Status.SOLVED
         self.stats.elapsed += time.perf_counter() - start
         if progress is not None:
             progress(self)

@@ -80,7 +80,8 @@ class StepResult:
     status: str
     """``solved``, ``skipped`` (its procedure verified), or the synthesis status."""
     call: str
-    eval_reward: float
+    eval_reward: float | None
+    """None when the evaluation was skipped."""
     record: dict | None = None
 
 
@@ -130,13 +131,17 @@ def run_curriculum(
     overrides: dict | None = None,
     on_result: Callable[[StepResult], None] | None = None,
     skip: Callable[[Task], bool] | None = None,
+    overwrite: bool = True,
+    eval_progress: Callable[[int], None] | None = None,
 ) -> list[StepResult]:
     """Synthesize the tasks in order.  Each task's program and record go to ``out_dir``
     (default: the task's own ``out_dir``) as ``pbrlang synth`` writes them;
     ``display(task)`` may return ``(live, progress)`` for a live view of each search;
     ``overrides`` are task settings applied to every task (e.g. ``time_budget_s``);
     ``on_result`` is told each task's result as soon as it is known; a task for
-    which ``skip(task)`` holds is passed over (a bench that already has its result)."""
+    which ``skip(task)`` holds is passed over (a bench that already has its result);
+    ``overwrite`` and ``eval_progress`` are :func:`~pbrlang.synth.driver.write_outputs`'s
+    and :func:`~pbrlang.synth.driver.synthesize`'s."""
     cur.library.mkdir(parents=True, exist_ok=True)
     results = []
     for i, file in enumerate(cur.tasks, 1):
@@ -164,12 +169,14 @@ def run_curriculum(
             + (f"; its old procedure imports {stale!r}, which is not in the library" if stale else ""))
         live, progress = display(task) if display is not None else (None, None)
         try:
-            s = driver.synthesize(task, domain, task.sketch, seed, progress, should_stop=should_stop, workers=workers)
+            s = driver.synthesize(task, domain, task.sketch, seed, progress, should_stop=should_stop,
+                                  eval_progress=eval_progress, workers=workers)
         finally:
             if live is not None:
                 live.stop()
-        prog_path, _ = driver.write_outputs(
-            s, Path(os.path.normpath(out_dir if out_dir is not None else task.output_dir())), annotate=False)
+        prog_path = driver.write_outputs(
+            s, Path(os.path.normpath(out_dir if out_dir is not None else task.output_dir())), annotate=False,
+            overwrite=overwrite).program
         r = s.record
         pname, call, imports = procedure_name(task), "", ()
         if r["status"] == "solved":  # (an unsolved search may have no program at all)
@@ -178,8 +185,8 @@ def run_curriculum(
             lifted = lift(dataclasses.replace(program, imports=()), pname, domain.signature)
             call = f"{pname}({', '.join(lifted.objects)})"
             write_procedure(lifted, cur.library, header=f"{task.name}: lifted from the program PBR synthesized "
-                            f"(eval reward {r['eval_reward']:.4f})\ncall: {call}", imports=imports)
-        log(f"{head}: {r['status']}, eval reward {r['eval_reward']:.4f} in {r['search_time_s']:.1f} s"
+                            f"({driver.eval_text(r)})\ncall: {call}", imports=imports)
+        log(f"{head}: {r['status']}, {driver.eval_text(r)} in {r['search_time_s']:.1f} s"
             + driver.attempts_text(r)
             + (f"; library gets {call}" if call else "; not added to the library")
             + f"; wrote {prog_path}" + (f" (run it with --lib {cur.library})" if imports else ""))

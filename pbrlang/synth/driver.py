@@ -23,15 +23,18 @@ from pbrlang.fileio import write_atomic
 from pbrlang.lang import ast as A
 from pbrlang.lang.parser import parse
 from pbrlang.lang.printer import print_program
-from pbrlang.parallel import PoolAttempts, PoolLeaves, evaluator
+from pbrlang.lang.errors import Diagnostic, PbrError
+from pbrlang.parallel import PoolAttempts, PoolLeaves, WorkerLost, evaluator
 from pbrlang.runtime.outcome import Budget
 from pbrlang.synth.complete import PBRProg, ProgResult, SearchConfig, SearchStats
 from pbrlang.synth.enum import EnumR, EnumS
 from pbrlang.synth.enum_sketches import EnumSketches
 from pbrlang.synth.leaves import SerialLeaves
 from pbrlang.synth.library import Library, load_library
-from pbrlang.synth.mcts import PBRSket, SketConfig
-from pbrlang.synth.program import Hole, Program, SketchError, finalize, from_ast, literals, to_ast
+from pbrlang.synth.loop import Status
+from pbrlang.synth.mcts import PBRSket, SketConfig, SketResult
+from pbrlang.synth.outputs import Paths, paths_for
+from pbrlang.synth.program import Hole, Program, SketchError, Skip, finalize, from_ast, literals, to_ast
 from pbrlang.synth.sketch import to_text
 from pbrlang.synth.task import Task
 
@@ -53,15 +56,30 @@ def sketch_program(text: str, domain: Domain, file: str = "<sketch>") -> Program
     return from_ast(parse(text, file), domain.signature)
 
 
-METHODS = ("pbr", "prog", "enums", "enumr", "sket+enumr", "enums+prog")
-"""``--method``: PBR (PBR_Sket + PBR_Prog); PBR_Prog alone on a given sketch
-(Sket+PBR_Prog); EnumS; EnumR; EnumR on sketches (on the given sketch:
-Sket+EnumR, else PBR_Sket+EnumR); EnumS over sketches + PBR_Prog."""
+@dataclass(frozen=True)
+class Method:
+    """A ``--method``: its name, the paper's label, and what it does with a given sketch."""
 
-METHOD_NAMES = {
-    "pbr": "PBR", "prog": "Sket+PBR_Prog", "enums": "EnumS", "enumr": "EnumR",
-    "sket+enumr": "PBR_Sket+EnumR", "enums+prog": "EnumS+PBR_Prog",
-}
+    name: str
+    label: str
+    sketch: str
+    """``required`` (it completes the given loop sketch), ``optional`` (it completes a
+    given one, else searches for sketches) or ``none`` (it searches for its own)."""
+    summary: str
+
+
+METHODS = {m.name: m for m in (
+    Method("pbr", "PBR", "none", "MCTS over loop sketches (PBR_Sket) + PBR_Prog"),
+    Method("prog", "Sket+PBR_Prog", "required", "PBR_Prog on the given sketch"),
+    Method("enums", "EnumS", "none", "complete programs by increasing cost"),
+    Method("enumr", "EnumR", "none", "partial programs best-first by reward"),
+    Method("sket+enumr", "PBR_Sket+EnumR", "optional", "EnumR on the given sketch (Sket+EnumR), else on MCTS sketches"),
+    Method("enums+prog", "EnumS+PBR_Prog", "none", "loop sketches by increasing cost + PBR_Prog"),
+)}
+"""The methods of ``--method`` (the CLI's and the driver's one list): PBR and the
+paper's baselines and ablations (§5.1)."""
+
+METHOD_ALIASES = {"sket+prog": "prog"}
 
 
 def default_method(sketch: str | None) -> str:
@@ -71,7 +89,11 @@ def default_method(sketch: str | None) -> str:
 def method_label(method: str, sketch: str | None) -> str:
     if method == "sket+enumr" and sketch is not None:
         return "Sket+EnumR"
-    return METHOD_NAMES[method]
+    return METHODS[method].label
+
+
+class EvaluationSkipped(Exception):
+    """Raised by ``eval_progress`` to skip the final evaluation (the program is still written)."""
 
 
 @dataclass
@@ -177,6 +199,8 @@ class Search:
         self.mcts: PBRSket | None = None
         self.leaves = None
         self.inner = None
+        self.error: str | None = None
+        """Why the search ended early other than by a stop (a worker died), for the record."""
         if method in ("prog", "sket+enumr") and sketch is not None:
             start = sketch_program(sketch, domain)
             self.inner = (PBRProg(domain, start, self.config) if method == "prog"
@@ -208,19 +232,25 @@ class Search:
                 if isinstance(self.inner, EnumSketches):
                     extra.update(self.inner.record())
                 return result, extra
-            r = self.mcts.run(t.time_budget_s, t.max_candidates, progress, should_stop)
+            try:
+                r = self.mcts.run(t.time_budget_s, t.max_candidates, progress, should_stop)
+            except WorkerLost as e:  # the tree so far still has a best program
+                r = SketResult(Status.INTERRUPTED, self.mcts.best, self.mcts.root.size(), self.mcts.stats)
+                self.error = str(e)
         finally:
             if self.leaves is not None:
                 self.leaves.close()
         best = r.best
         names = [_pred_text(n, a) for n, a in self.domain.signature.ground_predicates()]
+        error = {"error": self.error} if self.error else {}
         stats = SearchStats(candidates=r.stats.candidates, evaluations=r.stats.evaluations, steps=r.stats.steps,
                             elapsed=r.stats.elapsed)
         if best is None:
             result = ProgResult(r.status, Program((), 0), float("-inf"), 0, stats)
             return result, {"seeds": list(self.config.train_seeds), "sketch_found": None,
-                            "mcts_iterations": r.stats.iterations, "tree_size": r.tree_size, "leaves": r.stats.leaves}
-        solved = len(best.seeds) if best.status == "solved" else best.seeds_solved
+                            "mcts_iterations": r.stats.iterations, "tree_size": r.tree_size, "leaves": r.stats.leaves,
+                            **error}
+        solved = len(best.seeds) if best.status == Status.SOLVED else best.seeds_solved
         result = ProgResult(r.status, best.program, best.quality, solved, stats)
         return result, {
             "seeds": list(best.seeds),
@@ -228,6 +258,7 @@ class Search:
             "mcts_iterations": r.stats.iterations,
             "tree_size": r.tree_size,
             "leaves": r.stats.leaves,
+            **error,
         }
 
 
@@ -285,7 +316,7 @@ def run_attempts(task: Task, domain: Domain, sketch: str | None, seed: int, meth
         done.append(Search(attempt_task, domain, sketch, seed + RESTART_STRIDE * k, method, workers).run(
             progress, should_stop))
         spent += done[-1][0].stats.candidates
-        if done[-1][0].status in ("solved", "interrupted"):
+        if done[-1][0].status in (Status.SOLVED, Status.INTERRUPTED):
             break
     return _outcome(done, seed)
 
@@ -317,7 +348,7 @@ def _parallel_attempts(task: Task, domain: Domain, sketch: str | None, seed: int
     try:
         while True:
             j = 0
-            while j in done and done[j][0].status not in ("solved", "interrupted"):
+            while j in done and done[j][0].status not in (Status.SOLVED, Status.INTERRUPTED):
                 j += 1
             while launching and j not in done and pool.idle():
                 before = [done[i][0].stats.candidates if i in done else limits[i] for i in range(k)]
@@ -343,10 +374,10 @@ def _parallel_attempts(task: Task, domain: Domain, sketch: str | None, seed: int
                 if msg[0] == "done":
                     done[msg[1]] = (msg[2], msg[3])
                     live.candidates[msg[1]] = msg[2].stats.candidates
-                    live.best = max(live.best, msg[2].train_reward)
+                    live.best_reward = max(live.best_reward, msg[2].train_reward)
                 else:
                     live.candidates[msg[1]] = msg[2]
-                    live.best = max(live.best, msg[3])
+                    live.best_reward = max(live.best_reward, msg[3])
             if progress is not None:
                 live.running = tuple(sorted(pool.running))
                 progress(live)
@@ -363,7 +394,7 @@ class AttemptsView:
 
     def __init__(self):
         self.candidates: dict[int, int] = {}
-        self.best = float("-inf")
+        self.best_reward = float("-inf")
         self.running: tuple[int, ...] = ()
 
     @property
@@ -382,21 +413,14 @@ def _outcome(done: list[tuple[ProgResult, dict]], seed: int) -> tuple[ProgResult
         for f in dataclasses.fields(total):
             merge = max if f.name == "queue_max" else operator.add
             setattr(total, f.name, merge(getattr(total, f.name), getattr(st, f.name)))
-        attempts.append({"seed": seed + RESTART_STRIDE * k, "status": result.status, "candidates": st.candidates,
+        attempts.append({"seed": seed + RESTART_STRIDE * k, "status": str(result.status), "candidates": st.candidates,
                          "search_time_s": round(st.elapsed, 4), "train_reward": result.train_reward})
-        if best is None or result.status == "solved" or result.train_reward > best[0].train_reward:
+        if best is None or result.status == Status.SOLVED or result.train_reward > best[0].train_reward:
             best = (result, extra)
     result, extra = best
-    status = result.status if result.status == "solved" else attempts[-1]["status"]
-    status = "budget" if status == "exhausted" else status  # the loop goes on after an exhausted attempt while budget is left
+    status = result.status if result.status == Status.SOLVED else Status(attempts[-1]["status"])
+    status = Status.BUDGET if status == Status.EXHAUSTED else status  # the loop goes on after an exhausted attempt while budget is left
     return dataclasses.replace(result, status=status, stats=total), {**extra, "attempts": attempts}
-
-
-def search_best(search) -> float:
-    """The best reward a running search (PBR_Sket's tree or a PBR_Prog-like search) has reached."""
-    if hasattr(search, "best_reward"):
-        return search.best_reward
-    return search.best.quality if search.best is not None else float("-inf")
 
 
 def attempts_text(record: dict) -> str:
@@ -423,11 +447,22 @@ def synthesize(
     method: str | None = None,
     workers: int = 1,
 ) -> Synthesis:
-    """Run ``method`` (default: PBR_Prog on a given sketch, else full PBR), then evaluate."""
+    """Run ``method`` (default: PBR_Prog on a given sketch, else full PBR), then evaluate.
+
+    ``eval_progress(n)`` is told of the seeds evaluated (0 before the first, and now
+    and then while a pool works); it may raise :class:`EvaluationSkipped` to skip the
+    evaluation: the record then says ``"evaluated": false``.  A search that found no
+    program gives ``skip;``, so what is written always parses."""
     start = time.perf_counter()
     method = method or default_method(sketch)
     result, extra = run_attempts(task, domain, sketch, seed, method, workers, progress, should_stop)
     final = Program(finalize(result.program.body), result.program.next_hole)
+    if not final.body:
+        if result.status == Status.SOLVED:
+            raise PbrError(Diagnostic(
+                f"the task is solved before any action (threshold {task.threshold:g} on every training "
+                "seed): there is nothing to synthesize; raise the threshold", task.path or "<task>"))
+        final = Program((Skip(),), final.next_hole)
     sig = domain.signature
     plain_ast = to_ast(final, sig, annotations=False)
     lib = prepare(task, domain)
@@ -436,9 +471,14 @@ def synthesize(
         used = {s.name for s in A.walk(plain_ast.body) if isinstance(s, A.Call)}
         plain_ast = dataclasses.replace(plain_ast, imports=lib.imports_for(used))
         runnable = lib.link(plain_ast)
-    ev = evaluator(workers).evaluate(
-        runnable, domain, range(task.eval_seeds), Budget(horizon=task.horizon), progress=eval_progress
-    )
+    try:
+        if eval_progress is not None:
+            eval_progress(0)
+        ev = evaluator(workers).evaluate(
+            runnable, domain, range(task.eval_seeds), Budget(horizon=task.horizon), progress=eval_progress
+        )
+    except EvaluationSkipped:
+        ev = None
     wall = time.perf_counter() - start
     text = print_program(plain_ast)
     annotated = print_program(dataclasses.replace(to_ast(final, sig, annotations=True), imports=plain_ast.imports))
@@ -450,23 +490,24 @@ def synthesize(
         "method": method,
         "method_label": method_label(method, sketch),
         "seed": seed,
-        "status": result.status,
+        "status": str(result.status),
         "sketch": sketch,
         "wall_time_s": round(wall, 4),
         "search_time_s": round(result.stats.elapsed, 4),
         "candidates": result.stats.candidates,
         "evaluations": result.stats.evaluations,
         "pruned": result.stats.pruned,
-        "simulator_steps": result.stats.steps + ev.total_steps,
+        "simulator_steps": result.stats.steps + (ev.total_steps if ev is not None else 0),
         "train_seeds": extra.pop("seeds"),
         "validation_seeds": task.validation_seeds,
         "seeds_solved": result.seeds_solved,
         "train_reward": result.train_reward,
         "eval_seeds": task.eval_seeds,
-        "eval_reward": ev.mean_reward,
-        "eval_std": ev.std_reward,
-        "eval_success_rate": ev.success_rate,
-        **{f"eval_{k}": v for k, v in ev.extras.items()},
+        "evaluated": ev is not None,
+        "eval_reward": ev.mean_reward if ev is not None else None,
+        "eval_std": ev.std_reward if ev is not None else None,
+        "eval_success_rate": ev.success_rate if ev is not None else None,
+        **({f"eval_{k}": v for k, v in ev.extras.items()} if ev is not None else {}),
         "lambda": task.lam,
         "workers": workers,
         **extra,
@@ -475,14 +516,21 @@ def synthesize(
     return Synthesis(task, seed, result, text, annotated, record)
 
 
-def write_outputs(s: Synthesis, out_dir: Path, annotate: bool) -> tuple[Path, Path]:
-    """``<out>/<name>.pbr`` (annotated with ``annotate``) and ``<out>/<name>.json``."""
+def eval_text(record: dict) -> str:
+    """``eval reward 0.9800 over 1000 seeds``, or that the program was not evaluated."""
+    if not record.get("evaluated", True):
+        return f"not evaluated (skipped; {record['eval_seeds']} eval seeds)"
+    return f"eval reward {record['eval_reward']:.4f} over {record['eval_seeds']} seeds"
+
+
+def write_outputs(s: Synthesis, out_dir: Path, annotate: bool, overwrite: bool = True) -> Paths:
+    """``<out>/<name>.pbr`` (annotated with ``annotate``) and ``<out>/<name>.json``; without
+    ``overwrite``, beside a better result already there (:func:`~pbrlang.synth.outputs.paths_for`)."""
     header = (
-        f"// {s.task.name}: synthesized by pbrlang ({s.record['method_label']}, seed {s.seed}, {s.result.status});\n"
-        f"// eval reward {s.record['eval_reward']:.4f} over {s.task.eval_seeds} seeds\n"
+        f"// {s.task.name}: synthesized by pbrlang ({s.record['method_label']}, seed {s.seed}, {s.record['status']});\n"
+        f"// {eval_text(s.record)}\n"
     )
-    prog_path = out_dir / f"{s.task.name}.pbr"
-    json_path = out_dir / f"{s.task.name}.json"
-    write_atomic(prog_path, header + (s.annotated_text if annotate else s.program_text))
-    write_atomic(json_path, json.dumps(s.record, indent=2) + "\n")
-    return prog_path, json_path
+    paths = paths_for(out_dir, s.task.name, s.record, overwrite)
+    write_atomic(paths.program, header + (s.annotated_text if annotate else s.program_text))
+    write_atomic(paths.record, json.dumps(s.record, indent=2) + "\n")
+    return paths

@@ -26,6 +26,7 @@ from typing import Callable, Iterator
 from pbrlang.domains.base import Domain
 from pbrlang.gcpause import paused_gc
 from pbrlang.synth.complete import ProgResult, SearchConfig, SearchStats, queue_priority, skill_table
+from pbrlang.synth.loop import Limits, Status
 from pbrlang.synth.program import Act, Hole, If, Program, While, cost, finalize, literals, replace_hole
 from pbrlang.synth.rules import run_plain
 
@@ -88,18 +89,9 @@ class _Enumerator:
             for b in self.conditions:
                 yield (While(b, (Hole(next_hole),)), Hole(hole)), next_hole + 1
 
-    def result(self, status: str) -> ProgResult:
+    def result(self, status: Status) -> ProgResult:
         best = self.best if self.best is not None else Program((), 0)
         return ProgResult(status, Program(finalize(best.body), best.next_hole), self.best_reward, self.i, self.stats)
-
-    def _stop(self, deadline, cand_limit, should_stop) -> str | None:
-        if deadline is not None and time.perf_counter() >= deadline:
-            return "budget"
-        if cand_limit is not None and self.stats.candidates >= cand_limit:
-            return "budget"
-        if should_stop is not None and should_stop():
-            return "interrupted"
-        return None
 
 
 class EnumR(_Enumerator):
@@ -134,15 +126,14 @@ class EnumR(_Enumerator):
 
     def _run(self, time_budget, max_candidates, progress, should_stop) -> ProgResult:
         start = time.perf_counter()
-        deadline = None if time_budget is None else start + time_budget
-        cand_limit = None if max_candidates is None else self.stats.candidates + max_candidates
-        status, last = "exhausted", 0.0
+        limits = Limits(time_budget, max_candidates, should_stop, self.stats.candidates)
+        status, last = Status.EXHAUSTED, 0.0
         if not self.started:
             self.started = True
             self.push(self.start)
         while not self.solved and self.queue:
-            stop = self._stop(deadline, cand_limit, should_stop)
-            if stop:
+            stop = limits.reached(self.stats.candidates)
+            if stop is not None:
                 status = stop
                 break
             _, _, program, hole = heapq.heappop(self.queue)
@@ -154,7 +145,7 @@ class EnumR(_Enumerator):
                 last = time.perf_counter()
                 progress(self)
         self.stats.elapsed += time.perf_counter() - start
-        return self.result("solved" if self.solved else status)
+        return self.result(Status.SOLVED if self.solved else status)
 
 
 class EnumS(_Enumerator):
@@ -202,12 +193,11 @@ class EnumS(_Enumerator):
 
     def _run(self, time_budget, max_candidates, progress, should_stop) -> ProgResult:
         start = time.perf_counter()
-        deadline = None if time_budget is None else start + time_budget
-        cand_limit = None if max_candidates is None else self.stats.candidates + max_candidates
-        status, last = "exhausted", 0.0
+        limits = Limits(time_budget, max_candidates, should_stop, self.stats.candidates)
+        status, last = Status.EXHAUSTED, 0.0
         while not self.solved:
-            stop = self._stop(deadline, cand_limit, should_stop)
-            if stop:
+            stop = limits.reached(self.stats.candidates)
+            if stop is not None:
                 status = stop
                 break
             body = next(self._programs, None)
@@ -220,4 +210,4 @@ class EnumS(_Enumerator):
                 last = time.perf_counter()
                 progress(self)
         self.stats.elapsed += time.perf_counter() - start
-        return self.result("solved" if self.solved else status)
+        return self.result(Status.SOLVED if self.solved else status)

@@ -14,6 +14,7 @@ from typing import Callable
 from pbrlang.domains.base import Domain
 from pbrlang.synth.complete import ProgResult, SearchConfig, SearchStats
 from pbrlang.synth.leaves import LeafReport, simulate_leaf
+from pbrlang.synth.loop import Limits, Status
 from pbrlang.synth.mcts import SketConfig
 from pbrlang.synth.program import Program
 from pbrlang.synth.sketch import enumerate_by_cost, loops, to_text
@@ -44,47 +45,46 @@ class EnumSketches:
         """The next sketch of the current round (None once every sketch is exhausted)."""
         while True:
             if self.position >= len(self.sketches) or loops(self.sketches[self.position]) > self.round:
-                if len(self.reports) == len(self.sketches) and all(r.status == "exhausted" for r in self.reports.values()):
+                if len(self.reports) == len(self.sketches) and all(r.status == Status.EXHAUSTED for r in self.reports.values()):
                     return None
                 self.round += 1
                 self.position = 0
             sk = self.sketches[self.position]
             self.position += 1
-            if loops(sk) <= self.round and (sk not in self.reports or self.reports[sk].status != "exhausted"):
+            if loops(sk) <= self.round and (sk not in self.reports or self.reports[sk].status != Status.EXHAUSTED):
                 return sk
 
     def run(self, time_budget=None, max_candidates=None, progress: Callable | None = None, should_stop=None) -> ProgResult:
         start = time.perf_counter()
-        status = "budget"
+        limits = Limits(time_budget, max_candidates, should_stop)
+        status = Status.BUDGET
         while True:
-            if time_budget is not None and time.perf_counter() - start >= time_budget:
-                break
-            if max_candidates is not None and self.stats.candidates >= max_candidates:
-                break
-            if should_stop is not None and should_stop():
-                status = "interrupted"
+            stop = limits.reached(self.stats.candidates)
+            if stop is not None:
+                status = stop
                 break
             leaf = self._next()
             if leaf is None:
-                status = "exhausted"
+                status = Status.EXHAUSTED
                 break
             before = self.reports.get(leaf)
-            rep = simulate_leaf(self.searches, self.domain, self.config, "prog", leaf, self.sket.sim_candidates)
+            rep = simulate_leaf(self.searches, self.domain, self.config, "prog", leaf, self.sket.sim_candidates,
+                                limits.cut)
             for k in ("candidates", "evaluations", "steps"):
                 setattr(self.stats, k, getattr(self.stats, k) + getattr(rep.stats, k) - (getattr(before.stats, k) if before else 0))
             self.reports[leaf] = rep
-            if self.best is None or rep.status == "solved" or rep.quality > self.best.quality:
+            if self.best is None or rep.status == Status.SOLVED or rep.quality > self.best.quality:
                 self.best = rep
             if progress is not None:
                 progress(self)
-            if rep.status == "solved":
-                status = "solved"
+            if rep.status == Status.SOLVED:
+                status = Status.SOLVED
                 break
         self.stats.elapsed += time.perf_counter() - start
         if self.best is None:
             return ProgResult(status, Program((), 0), float("-inf"), 0, self.stats)
         self.seeds = list(self.best.seeds)
-        self.i = len(self.seeds) if status == "solved" else 0
+        self.i = len(self.seeds) if status == Status.SOLVED else 0
         return ProgResult(status, self.best.program, self.best.quality, self.i, self.stats)
 
     def record(self) -> dict:

@@ -16,6 +16,7 @@ from typing import Callable, Protocol
 from pbrlang.domains.base import Domain, make
 from pbrlang.synth.complete import PBRProg, SearchConfig, SearchStats
 from pbrlang.synth.enum import EnumR
+from pbrlang.synth.loop import Status
 from pbrlang.synth.program import Program
 from pbrlang.synth.sketch import to_program
 
@@ -27,8 +28,9 @@ class LeafReport:
     leaf: tuple
     quality: float
     """q(e, leaf): the best EVAL reward PBR_Prog has reached on the leaf so far."""
-    status: str
-    """The PBR_Prog status: solved, budget or exhausted."""
+    status: Status
+    """The PBR_Prog status: solved, budget or exhausted (interrupted: the run was cut
+    short by its time budget or a stop, and its search ends)."""
     program: Program
     """Its best program so far."""
     seeds: tuple[int, ...]
@@ -40,8 +42,10 @@ class LeafReport:
 
 
 class LeafSearches(Protocol):
-    def simulate(self, requests: list[tuple[tuple, int]]) -> list[LeafReport]:
-        """Run (or resume) PBR_Prog on each ``(leaf, candidates)``; reports in order."""
+    def simulate(self, requests: list[tuple[tuple, int]], cut: Callable[[], bool] | None = None) -> list[LeafReport]:
+        """Run (or resume) PBR_Prog on each ``(leaf, candidates)``; reports in order.
+        When ``cut()`` holds (time is up, or a stop was asked for), the searches end
+        early and report where they are (status ``interrupted``)."""
 
     def close(self) -> None: ...
 
@@ -71,7 +75,7 @@ def leaf_quality(search, result) -> float:
     threshold on every seed with no program that does (seen on DoorKey), and would
     then draw the whole tree to that leaf.
     """
-    if result.status == "solved":
+    if result.status == Status.SOLVED:
         return result.train_reward
     if result.train_reward == float("-inf"):
         return NO_REWARD
@@ -79,12 +83,14 @@ def leaf_quality(search, result) -> float:
     return sum(rewards) / len(rewards)
 
 
-def simulate_leaf(searches: dict, domain: Domain, config: SearchConfig, low: str, leaf: tuple, candidates: int) -> LeafReport:
-    """One simulation: create or resume the leaf's search for ``candidates`` more candidates."""
+def simulate_leaf(searches: dict, domain: Domain, config: SearchConfig, low: str, leaf: tuple, candidates: int,
+                  cut: Callable[[], bool] | None = None) -> LeafReport:
+    """One simulation: create or resume the leaf's search for ``candidates`` more candidates
+    (ended early, ``interrupted``, when ``cut()`` holds)."""
     search = searches.get(leaf)
     if search is None:
         search = searches[leaf] = leaf_search(domain, leaf, config, low)
-    result = search.run(max_candidates=candidates)
+    result = search.run(max_candidates=candidates, should_stop=cut)
     return _report(leaf, search, result)
 
 
@@ -110,8 +116,12 @@ class LeafWorker:
     was not stopped, so every report is the one :func:`simulate_leaf` gives.
     """
 
-    def __init__(self, domain: Domain, config: SearchConfig, low: str):
+    def __init__(self, domain: Domain, config: SearchConfig, low: str, cut: Callable[[], bool] | None = None):
         self.domain, self.config, self.low = domain, config, low
+        self.cut = cut
+        """Whether the run is being stopped: requests are then answered at once, with
+        where their searches are (status ``interrupted``)."""
+        self.cut_report: LeafReport | None = None
         self.searches: dict[tuple, object] = {}
         self.done: dict[tuple, int] = {}
         """Simulations this worker's search of the leaf has finished."""
@@ -139,7 +149,9 @@ class LeafWorker:
         if report is None and self.done.get(leaf, 0) >= k:
             raise RuntimeError(f"simulation {k} of a leaf was asked for after a later one")
         while report is None:
-            report = self._simulate(leaf, candidates)
+            report = self._simulate(leaf, candidates, self.cut)
+            if report is None and self.cut_report is not None:
+                return self.cut_report
             if self.done[leaf] != k:
                 report = None
         self.note(leaf, candidates, k)
@@ -166,14 +178,16 @@ class LeafWorker:
             self.done[leaf] = 0
         end = self.partial.pop(leaf, search.stats.candidates + candidates)
         result = search.run(max_candidates=end - search.stats.candidates, should_stop=should_stop)
-        if result.status == "interrupted":
+        if result.status == Status.INTERRUPTED:
             self.partial[leaf] = end
+            if self.cut is not None and self.cut():
+                self.cut_report = _report(leaf, search, result)
             return None
         self.done[leaf] += 1
         report = _report(leaf, search, result)
         if self.done[leaf] > self.asked.get(leaf, (0, 0))[0]:  # a replayed one is never asked for
             self.reports.setdefault(leaf, {})[self.done[leaf]] = report
-        if result.status != "budget":
+        if result.status != Status.BUDGET:
             self.finished.add(leaf)
         return report
 
@@ -187,8 +201,8 @@ class SerialLeaves:
         self.low = low
         self.searches: dict[tuple, object] = {}
 
-    def simulate(self, requests: list[tuple[tuple, int]]) -> list[LeafReport]:
-        return [simulate_leaf(self.searches, self.domain, self.config, self.low, leaf, n) for leaf, n in requests]
+    def simulate(self, requests: list[tuple[tuple, int]], cut: Callable[[], bool] | None = None) -> list[LeafReport]:
+        return [simulate_leaf(self.searches, self.domain, self.config, self.low, leaf, n, cut) for leaf, n in requests]
 
     def close(self) -> None:
         self.searches.clear()

@@ -15,7 +15,7 @@ from pathlib import Path
 from pbrlang.lang import ast as A
 from pbrlang.lang.errors import Diagnostic, PbrError
 from pbrlang.lang.loader import resolve_import
-from pbrlang.lang.parser import parse
+from pbrlang.lang.parser import parse, read_source
 from pbrlang.lang.signature import Signature, SkillSig
 from pbrlang.synth.lift import bind
 from pbrlang.synth.program import from_ast
@@ -65,6 +65,20 @@ class Library:
         return tuple(A.Import(stem) for stem in sorted({self.files[n] for n in names if n in self.files}))
 
 
+def _library_files(directory: Path) -> list[Path]:
+    """The ``*.pbr`` files of ``directory``, each as an ``import`` of its stem resolves it
+    (:func:`~pbrlang.lang.loader.resolve_import`): a link out of the directory is refused
+    here as ``run`` refuses the import."""
+    files = []
+    for f in sorted(directory.glob("*.pbr")):
+        try:
+            resolve_import(f.name, directory)
+        except ValueError as e:
+            raise PbrError(Diagnostic(f"{e} (a link?): a library file must be inside it", str(f))) from None
+        files.append(f)
+    return files
+
+
 def load_library(directory: str | Path, base: Signature) -> Library:
     """Read every ``*.pbr`` in ``directory``; procedures need typed parameters.  A file
     whose imports are not all there (directly or through another file) is left out and
@@ -72,7 +86,7 @@ def load_library(directory: str | Path, base: Signature) -> Library:
     directory = Path(directory)
     if not directory.is_dir():
         raise PbrError(Diagnostic("no such library directory", str(directory)))
-    parsed = {f.stem: parse(f.read_text(encoding="utf-8"), str(f)) for f in sorted(directory.glob("*.pbr"))}
+    parsed = {f.stem: parse(read_source(f), str(f)) for f in _library_files(directory)}
     broken: dict[str, str] = {}
 
     def missing(imp: A.Import) -> bool:

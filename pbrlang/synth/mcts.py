@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 from pbrlang.synth.leaves import LeafReport, LeafSearches
+from pbrlang.synth.loop import Limits, Status
 from pbrlang.synth.sketch import ROOT, Production, expand, is_leaf, nearest_leaf, productions
 
 
@@ -114,7 +115,7 @@ class SketStats:
 
 @dataclass
 class SketResult:
-    status: str
+    status: Status
     """``solved``, ``budget``, ``exhausted`` (every leaf search ended) or ``interrupted``."""
     best: LeafReport | None
     """The leaf whose program has the best reward (the solving one when solved)."""
@@ -135,6 +136,11 @@ class PBRSket:
         self.dead_leaves: set[tuple] = set()
         self.stalled: dict[tuple, int] = {}
         """Per leaf: the simulations in a row that have not raised its q."""
+
+    @property
+    def best_reward(self) -> float:
+        """The best leaf's q so far (-inf before the first simulation)."""
+        return self.best.quality if self.best is not None else -math.inf
 
     # -- the four steps -----------------------------------------------------------------
     def _widen(self, node: Node) -> bool:
@@ -175,8 +181,9 @@ class PBRSket:
             node = node.parent
 
     # -- rounds --------------------------------------------------------------------------
-    def round(self) -> bool:
-        """One round of ``batch`` iterations; True when a leaf solved the task."""
+    def round(self, cut: Callable[[], bool] | None = None) -> bool:
+        """One round of ``batch`` iterations; True when a leaf solved the task.  When
+        ``cut()`` holds, the leaf searches end early (and the run after this round)."""
         picked: list[tuple[Node, tuple]] = []
         for _ in range(self.config.batch):
             node = self.select()
@@ -192,14 +199,14 @@ class PBRSket:
         if not picked:
             return False
         requests = list(dict.fromkeys(leaf for _, leaf in picked if leaf not in self.dead_leaves))
-        for report in self.leaves.simulate([(leaf, self.config.sim_candidates) for leaf in requests]):
+        for report in self.leaves.simulate([(leaf, self.config.sim_candidates) for leaf in requests], cut):
             self._record(report)
         solved = False
         for node, leaf in picked:
             report = self.reports[leaf]
             self.stats.iterations += 1
             self.backpropagate(node, self._discounted(report), leaf in self.dead_leaves)
-            solved |= report.status == "solved"
+            solved |= report.status == Status.SOLVED
         self.stats.rounds += 1
         return solved
 
@@ -225,11 +232,11 @@ class PBRSket:
         self.stats.evaluations += report.stats.evaluations
         self.stats.steps += report.stats.steps
         self.reports[report.leaf] = report
-        if report.status == "exhausted":
+        if report.status == Status.EXHAUSTED:
             self.dead_leaves.add(report.leaf)
-        if report.status == "solved" and (self.best is None or self.best.status != "solved"):
+        if report.status == Status.SOLVED and (self.best is None or self.best.status != Status.SOLVED):
             self.best = report
-        elif self.best is None or (self.best.status != "solved" and report.quality > self.best.quality):
+        elif self.best is None or (self.best.status != Status.SOLVED and report.quality > self.best.quality):
             self.best = report
 
     def run(
@@ -240,20 +247,18 @@ class PBRSket:
         should_stop: Callable[[], bool] | None = None,
     ) -> SketResult:
         start = time.perf_counter()
-        status = "budget"
+        limits = Limits(time_budget, max_candidates, should_stop)
+        status = Status.BUDGET
         while True:
             if self.root.dead:
-                status = "exhausted"
+                status = Status.EXHAUSTED
                 break
-            if time_budget is not None and time.perf_counter() - start >= time_budget:
+            stop = limits.reached(self.stats.candidates)
+            if stop is not None:
+                status = stop
                 break
-            if max_candidates is not None and self.stats.candidates >= max_candidates:
-                break
-            if should_stop is not None and should_stop():
-                status = "interrupted"
-                break
-            if self.round():
-                status = "solved"
+            if self.round(limits.cut):
+                status = Status.SOLVED
                 break
             if progress is not None:
                 progress(self)
