@@ -508,6 +508,9 @@ class _SynthView:
             if stopped and not self.stops.skip_evaluation:
                 err.print(f"stopping: evaluating the best program so far on {seeds:,} seeds "
                           "(Ctrl-C again to skip the evaluation)", markup=False)
+            elif not stopped and not self.terminal:
+                err.print(f"evaluating the program on {seeds:,} seeds", markup=False)
+            self.last = time.perf_counter()
             self.bar = LazyProgress(seeds, f"evaluating on {seeds:,} seeds", delay=0.0 if stopped else 1.5,
                                     enabled=self.terminal)
             self.stops.evaluating = True

@@ -16,6 +16,7 @@ import os
 import signal
 import time
 from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import wait as wait_futures
 from typing import Callable, Iterable
 
 from pbrlang.domains.base import Domain, make
@@ -94,9 +95,12 @@ class PoolEvaluator:
         try:
             futures = [pool.submit(_evaluate_chunk, domain.id, domain.env_args, program, c, budget) for c in chunks]
             for f, c in zip(futures, chunks):
+                while progress is not None and not f.done():
+                    wait_futures([f], timeout=0.1)
+                    progress(0)  # may raise to abandon the evaluation, as below
                 ev.episodes.extend(f.result().episodes)
                 if progress is not None:
-                    progress(len(c))  # may raise to abandon the evaluation
+                    progress(len(c))
         except BaseException:
             processes = list((pool._processes or {}).values())
             pool.shutdown(wait=False, cancel_futures=True)
@@ -183,7 +187,10 @@ class PoolLeaves:
             w = min(range(self.workers), key=lambda i: (load[i] + max(0, k - self.progress[i].get(leaf, 0)), i))
             load[w] += max(1, k - self.progress[w].get(leaf, 0))
             for j, conn in enumerate(self.conns):
-                conn.send(("request" if j == w else "note", leaf, n, k))
+                try:
+                    conn.send(("request" if j == w else "note", leaf, n, k))
+                except OSError:
+                    raise WorkerLost(f"leaf-search worker {j} died") from None
             waiting.setdefault(w, []).append(i)
         reports: list = [None] * len(requests)
         while waiting:
@@ -193,7 +200,7 @@ class PoolLeaves:
                 w = self.conns.index(conn)
                 try:
                     report, self.progress[w] = conn.recv()
-                except EOFError:
+                except (EOFError, OSError):
                     raise WorkerLost(f"leaf-search worker {w} died") from None
                 reports[waiting[w].pop(0)] = report
                 if not waiting[w]:
@@ -201,6 +208,8 @@ class PoolLeaves:
         return reports
 
     def close(self) -> None:
+        if self.stop is not None:
+            self.stop.set()  # work still running (ahead, or for a worker that died) ends now
         for c in self.conns:
             try:
                 c.send(None)
@@ -283,7 +292,7 @@ class PoolAttempts:
         for conn in wait(self.conns, timeout):
             try:
                 msg = conn.recv()
-            except EOFError:
+            except (EOFError, OSError):
                 raise WorkerLost("a restart attempt's worker process died") from None
             if msg[0] == "done":
                 del self.running[msg[1]]
