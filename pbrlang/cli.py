@@ -491,6 +491,8 @@ class _SynthView:
             self.live, self.show = _synth_display(task, label)
         elif not self.terminal:
             self.show = _plain_progress(task, label)
+            err.print(f"searching: {task.name} {label}, time budget {task.time_budget_s:g} s, "
+                      f"{task.max_candidates:,} candidates (a line every {PROGRESS_S:g} s)", markup=False)
         self.bar: LazyProgress | None = None
         self.last = time.perf_counter()
 

@@ -99,8 +99,8 @@ def test_synth_full_pbr_without_sketch(tmp_path):
 def test_synth_baselines_end_by_budget(tmp_path):
     for method in ("enums", "enumr", "enums+prog"):
         r = pbr("synth", TASKS / "cleanhouse.toml", "--method", method, "--max-candidates", "300",
-                "--eval-seeds", "3", "--out", tmp_path, "--json", "--workers", "1")
-        assert r.returncode == 0, r.stderr
+                "--eval-seeds", "3", "--out", tmp_path, "--json", "--workers", "1", "--overwrite")
+        assert r.returncode == 3, r.stderr  # unsolved
         rec = json.loads(r.stdout)
         assert rec["method"] == method and rec["status"] == "budget" and rec["candidates"] >= 300
     r = pbr("synth", TASKS / "fourcorners.toml", "--method", "sket+enumr", "--no-sketch", "--max-candidates", "300",

@@ -1,0 +1,111 @@
+"""Stopping `pbrlang synth` by a signal, as a terminal, `timeout`, systemd or a scheduler does.
+
+Each case signals a run in the middle of a large MCTS round (a leaf search of
+300,000 candidates on a task that cannot be solved), to the main process or to
+its whole process group, with one worker or a pool of two.  The run must end
+within a couple of seconds with 128 + the signal, having written a program that
+parses and a record that holds the same program.
+"""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from pbrlang.lang.parser import parse
+
+TASKS = Path(__file__).parents[2] / "tasks" / "karel"
+STOP_S = 3.0
+"""How long a stopped run may take to write its results and exit (a loaded machine)."""
+
+
+def unsolvable_task(tmp_path: Path, **keys) -> Path:
+    """CleanHouse without pickUp(marker), which no program solves, with task keys replaced."""
+    text = (TASKS / "cleanhouse.toml").read_text().replace('"pickUp(marker)", ', "")
+    assert "pickUp" not in text
+    lines = [line for line in text.splitlines() if line.split("=")[0].strip() not in keys]
+    lines += [f"{k} = {json.dumps(v)}" for k, v in keys.items()]
+    task = tmp_path / "nopick.toml"
+    task.write_text("\n".join(lines) + "\n")
+    return task
+
+
+def start(tmp_path: Path, *args: str) -> subprocess.Popen:
+    """``pbrlang synth`` in its own process group, returned once its search has started."""
+    task = unsolvable_task(tmp_path, sim_candidates=300_000)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "pbrlang", "synth", str(task), "--out", str(tmp_path), "--no-sketch",
+         "--time-budget", "120", "--eval-seeds", "5", "--json", *args],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+    )
+    first = proc.stderr.readline()  # on a pipe, synth says when its search starts
+    assert first.startswith("searching: nopick"), first
+    time.sleep(1.0)  # well into the first round (workers started, leaf searches running)
+    return proc
+
+
+def assert_written(tmp_path: Path, out: str) -> dict:
+    """The .pbr parses, its program is the record's, and the record is what was printed."""
+    rec = json.loads((tmp_path / "nopick.json").read_text())
+    assert rec == json.loads(out)
+    pbr = (tmp_path / "nopick.pbr").read_text()
+    assert pbr.endswith(rec["program"]) and parse(pbr).body == parse(rec["program"]).body
+    assert not list(tmp_path.glob(".*.tmp"))
+    return rec
+
+
+@pytest.mark.parametrize("workers", ["1", "2"])
+@pytest.mark.parametrize("to", ["main", "group"])
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_a_signal_mid_round_writes_the_best_program_and_exits_at_once(tmp_path, sig, to, workers):
+    proc = start(tmp_path, "--workers", workers)
+    sent = time.perf_counter()
+    if to == "group":
+        os.killpg(proc.pid, sig)
+    else:
+        proc.send_signal(sig)
+    out, errs = proc.communicate(timeout=60)
+    took = time.perf_counter() - sent
+    assert proc.returncode == 128 + sig, errs
+    assert took < STOP_S, f"{took:.1f} s to stop"
+    rec = assert_written(tmp_path, out)
+    assert rec["status"] == "interrupted"
+    # SIGINT evaluates the best program so far; SIGTERM skips that to end at once
+    assert rec["evaluated"] == (sig == signal.SIGINT)
+
+
+def test_a_signal_to_one_worker_stops_the_run_as_one_to_the_main_process(tmp_path):
+    proc = start(tmp_path, "--workers", "2")
+    worker = int(Path(f"/proc/{proc.pid}/task/{proc.pid}/children").read_text().split()[0])
+    os.kill(worker, signal.SIGTERM)
+    out, errs = proc.communicate(timeout=60)
+    assert proc.returncode == 128 + signal.SIGTERM, errs
+    assert assert_written(tmp_path, out)["status"] == "interrupted"
+
+
+def test_a_killed_worker_ends_the_run_with_its_best_program_and_status_1(tmp_path):
+    proc = start(tmp_path, "--workers", "2")
+    worker = int(Path(f"/proc/{proc.pid}/task/{proc.pid}/children").read_text().split()[0])
+    os.kill(worker, signal.SIGKILL)
+    out, errs = proc.communicate(timeout=60)
+    assert proc.returncode == 1 and "worker 0 died" in errs and "internal error" not in errs, errs
+    assert "died" in assert_written(tmp_path, out)["error"]
+
+
+def test_a_second_ctrl_c_skips_the_evaluation(tmp_path):
+    """The first Ctrl-C stops the search and announces the evaluation; the second skips it."""
+    proc = start(tmp_path, "--workers", "1", "--eval-seeds", "1000000")
+    proc.send_signal(signal.SIGINT)
+    time.sleep(1.0)  # a repeat within REPEAT_S would be the same Ctrl-C, seen twice
+    proc.send_signal(signal.SIGINT)
+    out, errs = proc.communicate(timeout=60)
+    assert proc.returncode == 130, errs
+    assert "Ctrl-C again to skip" in errs and "evaluation is skipped" in errs
+    rec = assert_written(tmp_path, out)
+    assert rec["evaluated"] is False and rec["eval_reward"] is None
+    assert "not evaluated" in (tmp_path / "nopick.pbr").read_text()
