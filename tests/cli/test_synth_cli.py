@@ -1,6 +1,7 @@
 """`pbrlang synth` as a user runs it: small budgets, in a subprocess."""
 
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -107,3 +108,110 @@ def test_synth_baselines_end_by_budget(tmp_path):
             "--eval-seeds", "3", "--out", tmp_path, "--json", "--workers", "1")
     rec = json.loads(r.stdout)
     assert rec["method_label"] == "PBR_Sket+EnumR" and rec["sketch"] is None
+
+
+def _slow_task(tmp_path):
+    """FourCorners for PBR with a budget no test waits for: a run that gets to search fails the test."""
+    task = tmp_path / "slow.toml"
+    task.write_text('env = "karel-fourcorners"\ntime_budget_s = 600\n')
+    return task
+
+
+def test_synth_checks_the_output_directory_before_searching(tmp_path):
+    task = _slow_task(tmp_path)
+    afile = tmp_path / "afile"
+    afile.write_text("x")
+    assert_clean_error(pbr("synth", task, "--out", afile), "exists and is not a directory")
+    assert_clean_error(pbr("synth", task, "--out", afile / "sub"), "is a file, not a directory")
+    if Path("/sys").is_dir():
+        assert_clean_error(pbr("synth", task, "--out", "/sys/pbrlang-x"), "cannot create the output directory")
+
+
+def test_synth_prints_the_program_when_the_results_cannot_be_written(tmp_path):
+    (tmp_path / "fourcorners.pbr").mkdir()  # in the way of the program file
+    r = pbr("synth", TASKS / "fourcorners.toml", "--out", tmp_path, "--eval-seeds", "5")
+    assert r.returncode == 1 and "Traceback" not in r.stderr and "internal error" not in r.stderr
+    assert "could not write the results" in r.stderr and "while (not present(marker))" in r.stdout
+
+
+def test_a_second_synth_of_the_same_task_into_the_same_directory_is_refused(tmp_path):
+    from pbrlang.synth.outputs import OutputLock
+
+    with OutputLock(tmp_path, "fourcorners"):  # another run holds it
+        assert_clean_error(pbr("synth", TASKS / "fourcorners.toml", "--out", tmp_path, "--eval-seeds", "5"),
+                           "another pbrlang synth", f"(pid {os.getpid()})")
+    assert not (tmp_path / "fourcorners.pbr").exists()
+    r = pbr("synth", TASKS / "fourcorners.toml", "--out", tmp_path, "--eval-seeds", "5")  # released: it runs
+    assert r.returncode == 0, r.stderr
+
+
+def test_a_worse_run_never_replaces_a_better_program_unless_asked(tmp_path):
+    assert pbr("synth", TASKS / "fourcorners.toml", "--out", tmp_path, "--eval-seeds", "20").returncode == 0
+    solved = (tmp_path / "fourcorners.pbr").read_text()
+    r = pbr("synth", TASKS / "fourcorners.toml", "--out", tmp_path, "--eval-seeds", "20", "--max-candidates", "3")
+    assert r.returncode == 3, r.stderr  # unsolved
+    assert (tmp_path / "fourcorners.pbr").read_text() == solved
+    assert json.loads((tmp_path / "fourcorners.json").read_text())["status"] == "solved"
+    assert json.loads((tmp_path / "fourcorners.2.json").read_text())["status"] == "budget"
+    assert "kept" in r.stderr and "fourcorners.2.pbr" in r.stderr and "--overwrite" in r.stderr
+    r = pbr("synth", TASKS / "fourcorners.toml", "--out", tmp_path, "--eval-seeds", "20", "--max-candidates", "3",
+            "--overwrite")
+    assert r.returncode == 3 and json.loads((tmp_path / "fourcorners.json").read_text())["status"] == "budget"
+    assert not (tmp_path / "fourcorners.3.pbr").exists()
+
+
+def test_an_unsolved_search_writes_a_program_that_parses(tmp_path):
+    from pbrlang.lang.parser import parse
+
+    r = pbr("synth", TASKS / "fourcorners.toml", "--out", tmp_path, "--eval-seeds", "5", "--max-candidates", "1", "--json")
+    assert r.returncode == 3, r.stderr
+    rec = json.loads(r.stdout)
+    assert rec["status"] == "budget" and rec["program"].strip()
+    assert parse((tmp_path / "fourcorners.pbr").read_text()).body == parse(rec["program"]).body
+
+
+def test_synth_sketch_argument_that_looks_like_a_path_must_be_a_file(tmp_path):
+    assert_clean_error(pbr("synth", TASKS / "fourcorners.toml", "--sketch", "path/that/does/not/exist.pbr"),
+                       "path/that/does/not/exist.pbr", "no such file")
+    assert_clean_error(pbr("synth", TASKS / "fourcorners.toml", "--sketch", tmp_path / "missing"), "no such file")
+    bad = tmp_path / "bad.pbr"
+    bad.write_bytes(b"while (\xff) { ??C }\n")
+    assert_clean_error(pbr("synth", TASKS / "fourcorners.toml", "--sketch", bad), "bad.pbr:1:8", "not UTF-8")
+
+
+@pytest.mark.parametrize("flag,value,says", [
+    ("--time-budget", "nan", "positive number of seconds"), ("--time-budget", "0", "positive number of seconds"),
+    ("--time-budget", "inf", "positive number of seconds"), ("--eval-seeds", "0", "at least 1"),
+    ("--eval-seeds", "-1", "at least 1"), ("--max-candidates", "0", "at least 1"), ("--lambda", "inf", "finite"),
+])
+def test_synth_command_line_overrides_are_validated(tmp_path, flag, value, says):
+    assert_clean_error(pbr("synth", _slow_task(tmp_path), "--out", tmp_path, flag, value), flag, says)
+
+
+def test_synth_lib_with_bad_files_gives_clean_errors(tmp_path):
+    step = tmp_path / "step.toml"
+    step.write_text((TASKS / "fourcorners.toml").read_text().replace("threshold = 1.0", 'procedures = ["walk"]\nthreshold = 1.0'))
+    lib = tmp_path / "lib"
+    lib.mkdir()
+    (lib / "walk.pbr").write_bytes(b"def walk() {\n    move(); \xff\n}\n")
+    assert_clean_error(pbr("synth", step, "--lib", lib, "--out", tmp_path), "walk.pbr:2:13", "not UTF-8")
+    (lib / "walk.pbr").write_text("def walk() {\n    move();\n}\n")
+    (lib / "dir.pbr").mkdir()
+    assert_clean_error(pbr("synth", step, "--lib", lib, "--out", tmp_path), "dir.pbr", "is a directory")
+    (lib / "dir.pbr").rmdir()
+    outside = tmp_path / "outside.pbr"
+    outside.write_text("def turn() {\n    turnLeft();\n}\n")
+    (lib / "turn.pbr").symlink_to(outside)
+    assert_clean_error(pbr("synth", step, "--lib", lib, "--out", tmp_path), "turn.pbr", "leaves the library directory")
+
+
+def test_synth_on_a_pipe_prints_plain_progress_lines(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "pbrlang", "synth", str(TASKS / "cleanhouse.toml"), "--method", "enumr",
+                        "--workers", "1", "--time-budget", "1.5", "--eval-seeds", "3", "--out", str(tmp_path)],
+                       capture_output=True, text=True, timeout=120, env={**os.environ, "PBRLANG_PROGRESS_S": "0.3"})
+    assert r.returncode == 3, r.stderr
+    lines = r.stderr.splitlines()
+    assert lines[0].startswith("searching: cleanhouse EnumR, time budget 1.5 s")
+    progress = [line for line in lines if line.startswith("cleanhouse EnumR, best reward")]
+    assert len(progress) >= 2 and all("candidates" in line and " s / 1.5 s" in line for line in progress)
+    assert "evaluating the program on 3 seeds" in r.stderr
