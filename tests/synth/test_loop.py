@@ -68,3 +68,11 @@ def test_the_time_budget_holds_inside_a_leaf_of_enums_prog():
     t = time.perf_counter()
     r = search.run(time_budget=0.5)
     assert time.perf_counter() - t < 0.5 + SLACK_S and r.status == Status.BUDGET
+
+
+def test_a_task_solved_by_the_empty_program_is_refused_not_reported_solved():
+    from pbrlang.lang.errors import PbrError
+
+    task = Task(env="karel-fourcorners", name="nothing", threshold=-1.0, eval_seeds=3)
+    with pytest.raises(PbrError, match="solved before any action"):
+        driver.synthesize(task, make(task.env), None, method="pbr")
