@@ -569,6 +569,7 @@ def _synth_curriculum(a: argparse.Namespace, C, overrides: dict[str, Any]) -> in
     """``pbrlang synth CURRICULUM.toml``: every task in order, each solved one lifted into the library."""
     from pbrlang.parallel import default_workers
     from pbrlang.synth import driver
+    from pbrlang.synth.outputs import OutputError
     from pbrlang.synth.stops import Stops
 
     cur = C.load_curriculum(a.task)
@@ -584,11 +585,14 @@ def _synth_curriculum(a: argparse.Namespace, C, overrides: dict[str, Any]) -> in
             raise driver.EvaluationSkipped
 
     with Stops() as stops:
-        results = C.run_curriculum(cur, a.seed, a.workers or default_workers(),
-                                   log=lambda line: err.print(line, markup=False),
-                                   should_stop=stops.requested,
-                                   out_dir=Path(a.out) if a.out else None, display=display, overrides=overrides,
-                                   overwrite=a.overwrite, eval_progress=eval_progress)
+        try:
+            results = C.run_curriculum(cur, a.seed, a.workers or default_workers(),
+                                       log=lambda line: err.print(line, markup=False),
+                                       should_stop=stops.requested,
+                                       out_dir=Path(a.out) if a.out else None, display=display, overrides=overrides,
+                                       overwrite=a.overwrite, eval_progress=eval_progress)
+        except OutputError as e:
+            raise UsageError(str(e)) from None
     if a.json:
         print(json.dumps([{"task": r.task, "status": r.status, "call": r.call, "eval_reward": r.eval_reward}
                           for r in results]))

@@ -34,6 +34,7 @@ from pbrlang.runtime.evaluate import SerialEvaluator
 from pbrlang.runtime.outcome import Budget
 from pbrlang.synth import driver
 from pbrlang.synth.library import load_library
+from pbrlang.synth.outputs import OutputLock, check_dir
 from pbrlang.synth.lift import lift, write_procedure
 from pbrlang.synth.task import Task, check_task, load_task, with_overrides
 
@@ -167,16 +168,17 @@ def run_curriculum(
             + (f", offered as {', '.join(calls)}" if calls else ", none offered")
             + (f"; not in the library (an earlier step unsolved?): {', '.join(missing)}" if missing else "")
             + (f"; its old procedure imports {stale!r}, which is not in the library" if stale else ""))
-        live, progress = display(task) if display is not None else (None, None)
-        try:
-            s = driver.synthesize(task, domain, task.sketch, seed, progress, should_stop=should_stop,
-                                  eval_progress=eval_progress, workers=workers)
-        finally:
-            if live is not None:
-                live.stop()
-        prog_path = driver.write_outputs(
-            s, Path(os.path.normpath(out_dir if out_dir is not None else task.output_dir())), annotate=False,
-            overwrite=overwrite).program
+        out = Path(os.path.normpath(out_dir if out_dir is not None else task.output_dir()))
+        check_dir(out)
+        with OutputLock(out, task.name):
+            live, progress = display(task) if display is not None else (None, None)
+            try:
+                s = driver.synthesize(task, domain, task.sketch, seed, progress, should_stop=should_stop,
+                                      eval_progress=eval_progress, workers=workers)
+            finally:
+                if live is not None:
+                    live.stop()
+            prog_path = driver.write_outputs(s, out, annotate=False, overwrite=overwrite).program
         r = s.record
         pname, call, imports = procedure_name(task), "", ()
         if r["status"] == "solved":  # (an unsolved search may have no program at all)
