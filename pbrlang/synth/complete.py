@@ -25,7 +25,7 @@ from typing import Callable
 from pbrlang.domains.base import Domain, make
 from pbrlang.gcpause import paused_gc
 from pbrlang.runtime.outcome import Budget
-from pbrlang.synth.loop import Limits, Status
+from pbrlang.synth.loop import Limits, Progress, Status
 from pbrlang.synth.program import (
     Act, Hole, If, Program, Skip, While, chain_at, cost, find_pending_options, hole_path, plain_equal_outside,
     replace_hole,
@@ -447,7 +447,7 @@ class PBRProg:
     def _run(self, time_budget, max_candidates, progress, should_stop) -> ProgResult:
         start = time.perf_counter()
         limits = Limits(time_budget, max_candidates, should_stop, self.stats.candidates)
-        last_report = 0.0
+        report = Progress(progress)
         status = Status.BUDGET
         if not self.started:
             self.started = True
@@ -486,13 +486,9 @@ class PBRProg:
                     self.stats.dead += 1
                     continue
                 self.push(red, entry.seed_index, r, parent)
-            now = time.perf_counter()
-            if progress is not None and now - last_report > 0.1:
-                last_report = now
-                progress(self)
+            report.tick(self)
         if self.solved:
             status = Status.SOLVED
         self.stats.elapsed += time.perf_counter() - start
-        if progress is not None:
-            progress(self)
+        report.done(self)
         return ProgResult(status, self.best, self.best_reward, min(self.i, len(self.seeds)), self.stats)

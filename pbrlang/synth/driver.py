@@ -31,7 +31,7 @@ from pbrlang.synth.enum import EnumR, EnumS
 from pbrlang.synth.enum_sketches import EnumSketches
 from pbrlang.synth.leaves import SerialLeaves
 from pbrlang.synth.library import Library, load_library
-from pbrlang.synth.loop import Status
+from pbrlang.synth.loop import SearchLoop, Status
 from pbrlang.synth.mcts import PBRSket, SketConfig, SketResult
 from pbrlang.synth.outputs import Paths, paths_for
 from pbrlang.synth.program import Hole, Program, SketchError, Skip, finalize, from_ast, literals, to_ast
@@ -198,7 +198,7 @@ class Search:
         self.sketch_text = sketch
         self.mcts: PBRSket | None = None
         self.leaves = None
-        self.inner = None
+        self.inner: SearchLoop | None = None
         self.error: str | None = None
         """Why the search ended early other than by a stop (a worker died), for the record."""
         if method in ("prog", "sket+enumr") and sketch is not None:

@@ -26,7 +26,7 @@ from typing import Callable, Iterator
 from pbrlang.domains.base import Domain
 from pbrlang.gcpause import paused_gc
 from pbrlang.synth.complete import ProgResult, SearchConfig, SearchStats, queue_priority, skill_table
-from pbrlang.synth.loop import Limits, Status
+from pbrlang.synth.loop import Limits, Progress, Status
 from pbrlang.synth.program import Act, Hole, If, Program, While, cost, finalize, literals, replace_hole
 from pbrlang.synth.rules import run_plain
 
@@ -127,7 +127,8 @@ class EnumR(_Enumerator):
     def _run(self, time_budget, max_candidates, progress, should_stop) -> ProgResult:
         start = time.perf_counter()
         limits = Limits(time_budget, max_candidates, should_stop, self.stats.candidates)
-        status, last = Status.EXHAUSTED, 0.0
+        report = Progress(progress)
+        status = Status.EXHAUSTED
         if not self.started:
             self.started = True
             self.push(self.start)
@@ -141,10 +142,9 @@ class EnumR(_Enumerator):
                 self.push(Program(replace_hole(program.body, hole, new), nxt))
                 if self.solved:
                     break
-            if progress is not None and time.perf_counter() - last > 0.1:
-                last = time.perf_counter()
-                progress(self)
+            report.tick(self)
         self.stats.elapsed += time.perf_counter() - start
+        report.done(self)
         return self.result(Status.SOLVED if self.solved else status)
 
 
@@ -194,7 +194,8 @@ class EnumS(_Enumerator):
     def _run(self, time_budget, max_candidates, progress, should_stop) -> ProgResult:
         start = time.perf_counter()
         limits = Limits(time_budget, max_candidates, should_stop, self.stats.candidates)
-        status, last = Status.EXHAUSTED, 0.0
+        report = Progress(progress)
+        status = Status.EXHAUSTED
         while not self.solved:
             stop = limits.reached(self.stats.candidates)
             if stop is not None:
@@ -206,8 +207,7 @@ class EnumS(_Enumerator):
             self.stats.candidates += 1
             program = Program(body, 0)
             self.consider(program, [r for r, _ in self.episodes(program)])
-            if progress is not None and time.perf_counter() - last > 0.1:
-                last = time.perf_counter()
-                progress(self)
+            report.tick(self)
         self.stats.elapsed += time.perf_counter() - start
+        report.done(self)
         return self.result(Status.SOLVED if self.solved else status)

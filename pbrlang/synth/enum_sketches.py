@@ -14,7 +14,7 @@ from typing import Callable
 from pbrlang.domains.base import Domain
 from pbrlang.synth.complete import ProgResult, SearchConfig, SearchStats
 from pbrlang.synth.leaves import LeafReport, simulate_leaf
-from pbrlang.synth.loop import Limits, Status
+from pbrlang.synth.loop import Limits, Progress, Status
 from pbrlang.synth.mcts import SketConfig
 from pbrlang.synth.program import Program
 from pbrlang.synth.sketch import enumerate_by_cost, loops, to_text
@@ -57,6 +57,7 @@ class EnumSketches:
     def run(self, time_budget=None, max_candidates=None, progress: Callable | None = None, should_stop=None) -> ProgResult:
         start = time.perf_counter()
         limits = Limits(time_budget, max_candidates, should_stop)
+        report = Progress(progress, interval=0.0)
         status = Status.BUDGET
         while True:
             stop = limits.reached(self.stats.candidates)
@@ -75,12 +76,12 @@ class EnumSketches:
             self.reports[leaf] = rep
             if self.best is None or rep.status == Status.SOLVED or rep.quality > self.best.quality:
                 self.best = rep
-            if progress is not None:
-                progress(self)
+            report.tick(self)
             if rep.status == Status.SOLVED:
                 status = Status.SOLVED
                 break
         self.stats.elapsed += time.perf_counter() - start
+        report.done(self)
         if self.best is None:
             return ProgResult(status, Program((), 0), float("-inf"), 0, self.stats)
         self.seeds = list(self.best.seeds)

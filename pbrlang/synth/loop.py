@@ -3,7 +3,7 @@
 Every search is run as ``search.run(time_budget, max_candidates, progress,
 should_stop) -> ProgResult``: it stops at the first of its budgets, a stop
 request or its own end, and says which with a :class:`Status`.  :class:`Limits`
-holds the budgets of one ``run`` call.  Candidate budgets are checked only
+holds the budgets of one ``run`` call, :class:`Progress` paces its reports.  Candidate budgets are checked only
 between the search's steps (queue entries, rounds), so a seed gives the same
 candidates on every machine; the clock and a stop request are also checked
 inside a step (a leaf search of an MCTS round), so a large step cannot hold a
@@ -61,6 +61,27 @@ class Limits:
     def cut(self) -> bool:
         """Inside a step: whether to end it now (time spent, or a stop asked for)."""
         return self.out_of_time() or self.stop_asked()
+
+
+class Progress:
+    """A search's ``progress(search)`` callback, called at most every ``interval`` seconds
+    while it runs (:meth:`tick`) and once when it ends (:meth:`done`)."""
+
+    __slots__ = ("callback", "interval", "last")
+
+    def __init__(self, callback: Callable | None, interval: float = 0.1):
+        self.callback, self.interval, self.last = callback, interval, 0.0
+
+    def tick(self, search) -> None:
+        if self.callback is not None:
+            now = time.perf_counter()
+            if now - self.last > self.interval:
+                self.last = now
+                self.callback(search)
+
+    def done(self, search) -> None:
+        if self.callback is not None:
+            self.callback(search)
 
 
 class SearchLoop(Protocol):

@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 from pbrlang.synth.leaves import LeafReport, LeafSearches
-from pbrlang.synth.loop import Limits, Status
+from pbrlang.synth.loop import Limits, Progress, Status
 from pbrlang.synth.sketch import ROOT, Production, expand, is_leaf, nearest_leaf, productions
 
 
@@ -248,6 +248,7 @@ class PBRSket:
     ) -> SketResult:
         start = time.perf_counter()
         limits = Limits(time_budget, max_candidates, should_stop)
+        report = Progress(progress, interval=0.0)
         status = Status.BUDGET
         while True:
             if self.root.dead:
@@ -260,9 +261,7 @@ class PBRSket:
             if self.round(limits.cut):
                 status = Status.SOLVED
                 break
-            if progress is not None:
-                progress(self)
+            report.tick(self)
         self.stats.elapsed += time.perf_counter() - start
-        if progress is not None:
-            progress(self)
+        report.done(self)
         return SketResult(status, self.best, self.root.size(), self.stats)
