@@ -180,9 +180,8 @@ class PoolLeaves:
         # A round's requests are all sent before any reply is read, so different workers
         # run them at the same time.
         load = [0] * self.workers
-        waiting: dict[int, list[int]] = {}
-        """Per worker, the requests it has still to answer (it answers in order)."""
-        for i, (leaf, n) in enumerate(requests):
+        waiting: dict[int, list[int]] = {}  # per worker, the requests it has still to answer, in order
+        for r, (leaf, n) in enumerate(requests):
             k = self.asked[leaf] = self.asked.get(leaf, 0) + 1
             w = min(range(self.workers), key=lambda i: (load[i] + max(0, k - self.progress[i].get(leaf, 0)), i))
             load[w] += max(1, k - self.progress[w].get(leaf, 0))
@@ -191,7 +190,7 @@ class PoolLeaves:
                     conn.send(("request" if j == w else "note", leaf, n, k))
                 except OSError:
                     raise WorkerLost(f"leaf-search worker {j} died") from None
-            waiting.setdefault(w, []).append(i)
+            waiting.setdefault(w, []).append(r)
         reports: list = [None] * len(requests)
         while waiting:
             if cut is not None and not self.stop.is_set() and cut():

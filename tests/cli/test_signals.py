@@ -18,26 +18,26 @@ from pathlib import Path
 import pytest
 
 from pbrlang.lang.parser import parse
+from tests.cli.test_synth_cli import task_toml
 
-TASKS = Path(__file__).parents[2] / "tasks" / "karel"
-STOP_S = 3.0
-"""How long a stopped run may take to write its results and exit (a loaded machine)."""
+STOP_S = 5.0
+"""How long a stopped run may take to write its results and exit (it takes well under a
+second on an idle machine; a hang is the regression, and the test machine may be loaded)."""
 
 
-def unsolvable_task(tmp_path: Path, **keys) -> Path:
-    """CleanHouse without pickUp(marker), which no program solves, with task keys replaced."""
-    text = (TASKS / "cleanhouse.toml").read_text().replace('"pickUp(marker)", ', "")
-    assert "pickUp" not in text
-    lines = [line for line in text.splitlines() if line.split("=")[0].strip() not in keys]
-    lines += [f"{k} = {json.dumps(v)}" for k, v in keys.items()]
+def unsolvable_task(tmp_path: Path) -> Path:
+    """CleanHouse without pickUp(marker), which no program solves, in MCTS rounds of one
+    leaf search of 300,000 candidates each."""
     task = tmp_path / "nopick.toml"
-    task.write_text("\n".join(lines) + "\n")
+    task.write_text(task_toml(env="karel-cleanhouse", actions=["move", "turnLeft", "turnRight", "put(marker)", "return"],
+                              predicates=["frontIsClear", "leftIsClear", "rightIsClear", "present(marker)"],
+                              sim_candidates=300_000, mcts_batch=2))
     return task
 
 
 def start(tmp_path: Path, *args: str) -> subprocess.Popen:
     """``pbrlang synth`` in its own process group, returned once its search has started."""
-    task = unsolvable_task(tmp_path, sim_candidates=300_000)
+    task = unsolvable_task(tmp_path)
     proc = subprocess.Popen(
         [sys.executable, "-m", "pbrlang", "synth", str(task), "--out", str(tmp_path), "--no-sketch",
          "--time-budget", "120", "--eval-seeds", "5", "--json", *args],

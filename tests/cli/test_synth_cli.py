@@ -15,6 +15,27 @@ from tests.cli.test_cli import assert_clean_error, pbr
 TASKS = Path(__file__).parents[2] / "tasks" / "karel"
 
 
+def task_toml(**fields) -> str:
+    """Task-file text that sets these :class:`~pbrlang.synth.task.Task` fields, in the
+    layout this pbrlang reads (its ``KEYS`` say in which table each key lives, if any)."""
+    from pbrlang.synth import task as T
+
+    keys = getattr(T, "KEYS", None)
+    lines = []
+    for attr, value in fields.items():
+        if keys is not None:
+            k = keys[attr]
+            key = f"{k.table}.{k.name or attr}" if k.table else (k.name or attr)
+        else:
+            key = {"lam": "lambda"}.get(attr, attr)
+        lines.append(f"{key} = {json.dumps(value)}")
+    return "\n".join(lines) + "\n"
+
+
+FOURCORNERS = dict(env="karel-fourcorners", sketch="while (not present(marker)) { ??C1 } ??C2",
+                   actions=["move", "turnLeft", "turnRight", "put(marker)", "pickUp(marker)", "return"])
+
+
 def test_synth_fourcorners_json_and_files(tmp_path):
     r = pbr("synth", TASKS / "fourcorners.toml", "--out", tmp_path, "--json", "--eval-seeds", "50")
     assert r.returncode == 0, r.stderr
@@ -113,7 +134,7 @@ def test_synth_baselines_end_by_budget(tmp_path):
 def _slow_task(tmp_path):
     """FourCorners for PBR with a budget no test waits for: a run that gets to search fails the test."""
     task = tmp_path / "slow.toml"
-    task.write_text('env = "karel-fourcorners"\ntime_budget_s = 600\n')
+    task.write_text(task_toml(env="karel-fourcorners", time_budget_s=600))
     return task
 
 
@@ -190,7 +211,7 @@ def test_synth_command_line_overrides_are_validated(tmp_path, flag, value, says)
 
 def test_synth_lib_with_bad_files_gives_clean_errors(tmp_path):
     step = tmp_path / "step.toml"
-    step.write_text((TASKS / "fourcorners.toml").read_text().replace("threshold = 1.0", 'procedures = ["walk"]\nthreshold = 1.0'))
+    step.write_text(task_toml(**FOURCORNERS, procedures=["walk"]))
     lib = tmp_path / "lib"
     lib.mkdir()
     (lib / "walk.pbr").write_bytes(b"def walk() {\n    move(); \xff\n}\n")

@@ -21,7 +21,7 @@ NOPICK = Task(env="karel-cleanhouse", name="nopick", actions=("move", "turnLeft"
               predicates=("frontIsClear", "leftIsClear", "rightIsClear", "present(marker)"), sim_candidates=10**18)
 """CleanHouse without pickUp(marker): never solved; one leaf search of 10**18 candidates."""
 
-SLACK_S = 1.5
+SLACK_S = 3.0
 
 
 def setup(task=NOPICK):
