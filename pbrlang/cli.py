@@ -331,6 +331,7 @@ PROGRESS_S = float(os.environ.get("PBRLANG_PROGRESS_S", "10"))
 def cmd_synth(a: argparse.Namespace) -> int:
     from pbrlang.parallel import default_workers
     from pbrlang.synth import driver
+    from pbrlang.synth.methods import METHOD_ALIASES, METHODS, default_method, method_label
     from pbrlang.synth.outputs import OutputError, OutputLock, check_dir
     from pbrlang.synth.stops import Stops
     from pbrlang.synth.task import check_task, load_task
@@ -360,10 +361,10 @@ def cmd_synth(a: argparse.Namespace) -> int:
     sketch_file = "<sketch>"
     if a.sketch is not None:
         sketch, sketch_file = _sketch_argument(a.sketch)
-    method = driver.METHOD_ALIASES.get(a.method, a.method) if a.method else driver.default_method(sketch)
-    if method not in driver.METHODS:
-        raise UsageError(f"unknown --method {a.method!r}; choose from: {', '.join(driver.METHODS)}")
-    takes = driver.METHODS[method].sketch
+    method = METHOD_ALIASES.get(a.method, a.method) if a.method else default_method(sketch)
+    if method not in METHODS:
+        raise UsageError(f"unknown --method {a.method!r}; choose from: {', '.join(METHODS)}")
+    takes = METHODS[method].sketch
     if takes == "required" and sketch is None:
         raise UsageError(
             f"{a.task}: --method {method} completes a given loop sketch: give one with --sketch or "
@@ -385,7 +386,7 @@ def cmd_synth(a: argparse.Namespace) -> int:
     try:
         check_dir(out_dir)
         with OutputLock(out_dir, task.name), Stops() as stops:
-            view = _SynthView(task, driver.method_label(method, sketch), stops, a.json)
+            view = _SynthView(task, method_label(method, sketch), stops, a.json)
             try:
                 s = driver.synthesize(task, domain, sketch, a.seed, view.search, stops.requested,
                                       eval_progress=view.evaluation, method=method, workers=workers)
@@ -715,6 +716,8 @@ def cmd_envs(a: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from pbrlang.synth.methods import METHODS
+
     p = argparse.ArgumentParser(prog="pbrlang", description="Programming by reward: run, check and format .pbr programs.")
     p.add_argument("--version", action="version", version=f"pbrlang {__version__}")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -767,9 +770,8 @@ def build_parser() -> argparse.ArgumentParser:
     y.add_argument("--json", action="store_true", help="print the run record as one JSON object")
     y.add_argument(
         "--method", metavar="M",
-        help="pbr (MCTS over sketches + PBR_Prog), prog (PBR_Prog on the given sketch), enums, enumr, "
-        "sket+enumr (EnumR on the given sketch, else on MCTS sketches), enums+prog; "
-        "default: prog when a sketch is given, else pbr",
+        help="; ".join(f"{m.name}: {m.summary}" for m in METHODS.values())
+        + "; default: prog when a sketch is given, else pbr",
     )
     y.add_argument("--workers", type=int, metavar="N", help="worker processes (default: the machine's cores)")
     y.add_argument("--time-budget", type=float, metavar="S", help="search time budget in seconds (overrides the task)")

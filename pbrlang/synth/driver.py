@@ -32,6 +32,7 @@ from pbrlang.synth.enum_sketches import EnumSketches
 from pbrlang.synth.leaves import SerialLeaves
 from pbrlang.synth.library import Library, load_library
 from pbrlang.synth.loop import SearchLoop, Status
+from pbrlang.synth.methods import METHODS, default_method, method_label
 from pbrlang.synth.mcts import PBRSket, SketConfig, SketResult
 from pbrlang.synth.outputs import Paths, paths_for
 from pbrlang.synth.program import Hole, Program, SketchError, Skip, finalize, from_ast, literals, to_ast
@@ -54,42 +55,6 @@ def validation_seeds(task: Task, seed: int) -> tuple[int, ...]:
 
 def sketch_program(text: str, domain: Domain, file: str = "<sketch>") -> Program:
     return from_ast(parse(text, file), domain.signature)
-
-
-@dataclass(frozen=True)
-class Method:
-    """A ``--method``: its name, the paper's label, and what it does with a given sketch."""
-
-    name: str
-    label: str
-    sketch: str
-    """``required`` (it completes the given loop sketch), ``optional`` (it completes a
-    given one, else searches for sketches) or ``none`` (it searches for its own)."""
-    summary: str
-
-
-METHODS = {m.name: m for m in (
-    Method("pbr", "PBR", "none", "MCTS over loop sketches (PBR_Sket) + PBR_Prog"),
-    Method("prog", "Sket+PBR_Prog", "required", "PBR_Prog on the given sketch"),
-    Method("enums", "EnumS", "none", "complete programs by increasing cost"),
-    Method("enumr", "EnumR", "none", "partial programs best-first by reward"),
-    Method("sket+enumr", "PBR_Sket+EnumR", "optional", "EnumR on the given sketch (Sket+EnumR), else on MCTS sketches"),
-    Method("enums+prog", "EnumS+PBR_Prog", "none", "loop sketches by increasing cost + PBR_Prog"),
-)}
-"""The methods of ``--method`` (the CLI's and the driver's one list): PBR and the
-paper's baselines and ablations (§5.1)."""
-
-METHOD_ALIASES = {"sket+prog": "prog"}
-
-
-def default_method(sketch: str | None) -> str:
-    return "prog" if sketch is not None else "pbr"
-
-
-def method_label(method: str, sketch: str | None) -> str:
-    if method == "sket+enumr" and sketch is not None:
-        return "Sket+EnumR"
-    return METHODS[method].label
 
 
 class EvaluationSkipped(Exception):

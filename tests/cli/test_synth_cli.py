@@ -200,13 +200,13 @@ def test_synth_sketch_argument_that_looks_like_a_path_must_be_a_file(tmp_path):
     assert_clean_error(pbr("synth", TASKS / "fourcorners.toml", "--sketch", bad), "bad.pbr:1:8", "not UTF-8")
 
 
-@pytest.mark.parametrize("flag,value,says", [
-    ("--time-budget", "nan", "positive number of seconds"), ("--time-budget", "0", "positive number of seconds"),
-    ("--time-budget", "inf", "positive number of seconds"), ("--eval-seeds", "0", "at least 1"),
-    ("--eval-seeds", "-1", "at least 1"), ("--max-candidates", "0", "at least 1"), ("--lambda", "inf", "finite"),
+@pytest.mark.parametrize("flag,value", [
+    ("--time-budget", "nan"), ("--time-budget", "0"), ("--time-budget", "inf"), ("--eval-seeds", "0"),
+    ("--eval-seeds", "-1"), ("--max-candidates", "0"), ("--lambda", "inf"),
 ])
-def test_synth_command_line_overrides_are_validated(tmp_path, flag, value, says):
-    assert_clean_error(pbr("synth", _slow_task(tmp_path), "--out", tmp_path, flag, value), flag, says)
+def test_synth_command_line_overrides_are_validated(tmp_path, flag, value):
+    """Held to the task file's bounds before any search (the slow task would not end)."""
+    assert_clean_error(pbr("synth", _slow_task(tmp_path), "--out", tmp_path, flag, value), flag, "must be", value)
 
 
 def test_synth_lib_with_bad_files_gives_clean_errors(tmp_path):
