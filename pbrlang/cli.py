@@ -324,8 +324,14 @@ def cmd_fmt(a: argparse.Namespace) -> int:
 EXIT_UNSOLVED = 3
 """``synth``: the search ended (budget, or nothing left to search) without solving the task."""
 
-PROGRESS_S = float(os.environ.get("PBRLANG_PROGRESS_S", "10"))
-"""Seconds between the plain progress lines ``synth`` prints when stderr is not a terminal."""
+def _progress_interval() -> float:
+    """Seconds between the plain progress lines ``synth`` prints when stderr is not a
+    terminal: ``PBRLANG_PROGRESS_S``, else (or if that is not a positive number) 10."""
+    try:
+        seconds = float(os.environ.get("PBRLANG_PROGRESS_S", "10"))
+    except ValueError:
+        return 10.0
+    return seconds if seconds > 0 and seconds != float("inf") else 10.0
 
 
 def cmd_synth(a: argparse.Namespace) -> int:
@@ -481,7 +487,7 @@ def _override(task, overrides: dict[str, Any]):
 
 class _SynthView:
     """What ``synth`` shows on stderr while it runs: a live line on a terminal (none with
-    ``--json``), else a plain line every :data:`PROGRESS_S` seconds; then the evaluation,
+    ``--json``), else a plain line now and then (:func:`_progress_interval`); then the evaluation,
     which a stop announces, shows the progress of, and skips when asked to."""
 
     def __init__(self, task, label: str, stops, quiet: bool):
@@ -493,9 +499,10 @@ class _SynthView:
         elif not self.terminal:
             self.show = _plain_progress(task, label)
             err.print(f"searching: {task.name} {label}, time budget {task.time_budget_s:g} s, "
-                      f"{task.max_candidates:,} candidates (a line every {PROGRESS_S:g} s)", markup=False)
+                      f"{task.max_candidates:,} candidates (a line every {_progress_interval():g} s)", markup=False)
         self.bar: LazyProgress | None = None
         self.last = time.perf_counter()
+        self.interval = _progress_interval()
 
     def search(self, search) -> None:
         if self.show is not None:
@@ -522,7 +529,7 @@ class _SynthView:
             raise EvaluationSkipped
         self.bar.advance(n)
         now = time.perf_counter()
-        if not self.terminal and now - self.last >= PROGRESS_S:
+        if not self.terminal and now - self.last >= self.interval:
             self.last = now
             err.print(f"evaluating: {self.bar.done:,}/{self.task.eval_seeds:,} seeds", markup=False)
 
@@ -553,13 +560,14 @@ def _progress_cells(search, task, label: str, elapsed: float) -> list[str]:
 
 
 def _plain_progress(task, label: str):
-    """A progress callback that prints a plain line every :data:`PROGRESS_S` seconds."""
+    """A progress callback that prints a plain line every :func:`_progress_interval` seconds."""
     start = time.perf_counter()
     last = [start]
+    interval = _progress_interval()
 
     def progress(search) -> None:
         now = time.perf_counter()
-        if now - last[0] >= PROGRESS_S:
+        if now - last[0] >= interval:
             last[0] = now
             err.print(", ".join(_progress_cells(search, task, label, now - start)), markup=False)
 
