@@ -109,3 +109,24 @@ def test_a_second_ctrl_c_skips_the_evaluation(tmp_path):
     rec = assert_written(tmp_path, out)
     assert rec["evaluated"] is False and rec["eval_reward"] is None
     assert "not evaluated" in (tmp_path / "nopick.pbr").read_text()
+
+
+def test_what_each_signal_asks_for():
+    """A group's Ctrl-C reaches the main process once from the terminal and once from each
+    worker: repeats within REPEAT_S are that one Ctrl-C; a later one skips the evaluation."""
+    from pbrlang.synth.stops import REPEAT_S, Stops
+
+    once = Stops()
+    once._handle(signal.SIGINT, None)
+    once._handle(signal.SIGINT, None)  # the same Ctrl-C, passed on by a worker
+    assert once.requested() and once.signal == signal.SIGINT and not once.skip_evaluation
+    once._first -= REPEAT_S
+    once._handle(signal.SIGINT, None)
+    assert once.skip_evaluation
+    term = Stops()
+    term._handle(signal.SIGTERM, None)
+    assert term.signal == signal.SIGTERM and term.skip_evaluation
+    late = Stops()
+    late.evaluating = True  # the search had ended by itself
+    late._handle(signal.SIGINT, None)
+    assert late.skip_evaluation
