@@ -465,9 +465,9 @@ def _synth_overrides(a: argparse.Namespace) -> dict[str, Any]:
     """The task settings given on the command line, held to the task file's bounds."""
     import math
 
-    given = {"time_budget_s": (a.time_budget, "--time-budget"), "max_candidates": (a.max_candidates, "--max-candidates"),
-             "eval_seeds": (a.eval_seeds, "--eval-seeds"), "lam": (a.lam, "--lambda"),
-             "eval_scope": (a.eval_scope, "--eval-scope")}
+    values = {"time_budget_s": a.time_budget, "max_candidates": a.max_candidates,
+              "eval_seeds": a.eval_seeds, "lam": a.lam, "eval_scope": a.eval_scope}
+    given = {key: (value, _OVERRIDE_FLAGS[key]) for key, value in values.items()}
     for key, (value, flag) in given.items():
         if value is None or key == "eval_scope":
             continue
@@ -480,9 +480,17 @@ def _synth_overrides(a: argparse.Namespace) -> dict[str, Any]:
     return {key: value for key, (value, _) in given.items() if value is not None}
 
 
+_OVERRIDE_FLAGS = {"time_budget_s": "--time-budget", "max_candidates": "--max-candidates",
+                   "eval_seeds": "--eval-seeds", "lam": "--lambda", "eval_scope": "--eval-scope"}
+
+
 def _override(task, overrides: dict[str, Any]):
-    """The task with the command line's settings (checked by :func:`_synth_overrides`)."""
-    return dataclasses.replace(task, **overrides)
+    """The task with the command line's settings, each held to the task file's own bounds."""
+    from pbrlang.synth.task import override
+
+    for attr, value in overrides.items():
+        task = override(task, _OVERRIDE_FLAGS[attr], **{attr: value})
+    return task
 
 
 class _SynthView:

@@ -35,7 +35,7 @@ from pbrlang.synth import driver
 from pbrlang.synth.library import load_library
 from pbrlang.synth.outputs import OutputLock, check_dir
 from pbrlang.synth.lift import lift, write_procedure
-from pbrlang.synth.task import Task, check_task, load_task, read_curriculum, read_toml, with_overrides
+from pbrlang.synth.task import Task, check_task, load_task, override, read_curriculum, read_toml, with_overrides
 
 CALL_HEADER = re.compile(r"^// call: (\w+)\(([^)]*)\)$", re.M)
 
@@ -131,7 +131,7 @@ def run_curriculum(
     cur.library.mkdir(parents=True, exist_ok=True)
     results = []
     for i, file in enumerate(cur.tasks, 1):
-        task = with_overrides(load_task(file), **(overrides or {}))
+        task = override(load_task(file), "command line", **(overrides or {}))
         head = f"[{i}/{len(cur.tasks)}] {task.name}"
         if skip is not None and skip(task):
             log(f"{head}: already done")
