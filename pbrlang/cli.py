@@ -65,8 +65,9 @@ def make_domain(env_id: str, env_args: dict[str, Any]):
     try:
         return base.make(env_id, **env_args)
     except base.UnknownDomain:
-        ids = ", ".join(s.id for s in base.registered())
-        raise UsageError(f"unknown env {env_id!r}; registered: {ids}") from None
+        near = base.close_matches(env_id)
+        hint = f"; did you mean {', '.join(near)}?" if near else ""
+        raise UsageError(f"unknown env {env_id!r}{hint} (`pbrlang envs` lists them all)") from None
     except (base.BadEnvArg, TypeError) as e:
         raise UsageError(f"bad --env-arg for {env_id}: {e}") from None
 
@@ -561,22 +562,41 @@ def _bench_minigrid(a: argparse.Namespace, listed, workers: int, log) -> int:
     return EXIT_OK
 
 
+_GROUP_TITLES = {
+    "task": "the paper's tasks",
+    "curriculum": "curriculum steps",
+    "validation": "validation worlds",
+}
+
+
 def cmd_envs(a: argparse.Namespace) -> int:
     from pbrlang.domains import base
 
     if a.show:
         domain = make_domain(a.show, parse_env_args(a.env_arg))
-        out.print(f"// {a.show}: horizon {domain.horizon} skill calls", markup=False)
+        settings = "".join(f" {k}={v}" for k, v in domain.env_args.items())
+        out.print(f"// {domain.id}{settings}: horizon {domain.horizon} skill calls", markup=False)
         for line in domain.describe().splitlines():
             out.print(f"// {line}".rstrip(), markup=False)
         out.print(domain.signature.to_source(), end="", markup=False)
         return EXIT_OK
-    table = Table(title="registered domains")
+    specs = base.registered()
+    for group in base.GROUPS:
+        table = Table(title=_GROUP_TITLES[group], title_justify="left")
+        table.add_column("id")
+        table.add_column("summary")
+        for s in specs:
+            if s.group == group:
+                table.add_row(s.id, s.summary)
+        if table.row_count:
+            out.print(table)
+    table = Table(title="other names (stock simulator ids, Gymnasium ids)", title_justify="left")
     table.add_column("id")
-    table.add_column("summary")
-    for s in base.registered():
-        table.add_row(s.id, s.summary)
-    out.print(table)
+    table.add_column("domain")
+    for al in base.aliases():
+        table.add_row(al.id, " ".join([al.domain, *(f"{k}={v}" for k, v in al.env_args.items())]))
+    if table.row_count:
+        out.print(table)
     return EXIT_OK
 
 

@@ -14,13 +14,15 @@ no simulator is imported before a domain is made (``pbrlang fmt`` stays fast).
 from __future__ import annotations
 
 import importlib
+import sys
+import warnings
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 from typing import Any, Callable, Protocol
 
 from pbrlang.lang.signature import PredicateSig, Signature, SkillSig
 
-__all__ = ["Domain", "World", "Signature", "PredicateSig", "SkillSig", "register", "make"]
+__all__ = ["Domain", "World", "Signature", "PredicateSig", "SkillSig", "register", "alias", "make"]
 
 
 class World(Protocol):
@@ -51,6 +53,10 @@ class Domain(ABC):
 
     success_threshold: float = 1.0
     """An episode whose total reward reaches this counts as solved."""
+
+    fork_safe: bool = True
+    """Whether a process that made this domain may fork workers.  False for a domain
+    that holds GL (rendering) or torch state: worker pools then start by forkserver."""
 
     @abstractmethod
     def reset(self, seed: int) -> World:
@@ -121,6 +127,19 @@ class DomainSpec:
     group: str = "task"
     """``task`` (a benchmark task of the paper), ``curriculum`` (a hand-written curriculum
     step) or ``validation`` (a world only validation checks run in); ``pbrlang envs`` groups by it."""
+    gym_id: str = ""
+    """The domain's Gymnasium id (``pbrlang/Karel-Maze-v0``), or empty for none."""
+    gym_entry_point: str = ""
+    """``"module:class"`` of its Gymnasium env, made with ``task=`` the domain id."""
+
+
+@dataclass(frozen=True)
+class Alias:
+    """Another name of a registered domain with some env args, e.g. a simulator's stock id."""
+
+    id: str
+    domain: str
+    env_args: dict[str, Any] = field(default_factory=dict)
 
 
 class UnknownDomain(KeyError):
@@ -132,16 +151,41 @@ class BadEnvArg(ValueError):
 
 
 _REGISTRY: dict[str, DomainSpec] = {}
-
+_ALIASES: dict[str, Alias] = {}
+ENTRY_POINT_GROUP = "pbrlang.domains"
+"""The entry-point group through which an installed package registers domains: each entry
+point names a callable (called with no arguments) or a module whose import calls
+:func:`register`."""
 
 GROUPS = ("task", "curriculum", "validation")
 
 
-def register(id: str, entry_point: str, summary: str = "", group: str = "task", **kwargs: Any) -> None:
-    """Register domain ``id``: ``entry_point`` is ``"module:callable"`` returning a Domain."""
+def register(
+    id: str,
+    entry_point: str,
+    summary: str = "",
+    group: str = "task",
+    gym_id: str = "",
+    gym_entry_point: str = "",
+    **kwargs: Any,
+) -> None:
+    """Register domain ``id``: ``entry_point`` is ``"module:callable"`` returning a Domain.
+
+    ``kwargs`` are default env args; ``gym_id`` and ``gym_entry_point`` name the domain's
+    Gymnasium env, registered with Gymnasium when it is imported (:mod:`pbrlang.gym_ids`).
+    """
     if group not in GROUPS:
         raise ValueError(f"group {group!r} is not one of {', '.join(GROUPS)}")
-    _REGISTRY[id] = DomainSpec(id, entry_point, dict(kwargs), summary, group)
+    if ":" not in entry_point:
+        raise ValueError(f"entry point {entry_point!r} is not of the form 'module:callable'")
+    if bool(gym_id) != bool(gym_entry_point):
+        raise ValueError("gym_id and gym_entry_point go together")
+    _REGISTRY[id] = DomainSpec(id, entry_point, dict(kwargs), summary, group, gym_id, gym_entry_point)
+
+
+def alias(id: str, domain: str, **env_args: Any) -> None:
+    """Let ``id`` name domain ``domain`` made with ``env_args`` (``--env`` and task files accept it)."""
+    _ALIASES[id] = Alias(id, domain, dict(env_args))
 
 
 def registered() -> list[DomainSpec]:
@@ -149,25 +193,94 @@ def registered() -> list[DomainSpec]:
     return sorted(_REGISTRY.values(), key=lambda s: s.id)
 
 
-def spec(id: str) -> DomainSpec:
+def aliases() -> list[Alias]:
+    """Every alias, gym ids of registered domains included, sorted by id."""
     _load_builtin()
-    try:
-        return _REGISTRY[id]
-    except KeyError:
-        raise UnknownDomain(id) from None
+    table = {s.gym_id: Alias(s.gym_id, s.id) for s in _REGISTRY.values() if s.gym_id}
+    table.update(_ALIASES)
+    return sorted(table.values(), key=lambda a: a.id)
+
+
+def resolve(id: str) -> tuple[DomainSpec, dict[str, Any]]:
+    """The spec and env args an id or alias stands for."""
+    _load_builtin()
+    if id in _REGISTRY:
+        return _REGISTRY[id], {}
+    for a in aliases():
+        if a.id == id and a.domain in _REGISTRY:
+            return _REGISTRY[a.domain], dict(a.env_args)
+    raise UnknownDomain(id)
+
+
+def spec(id: str) -> DomainSpec:
+    """The registry entry of ``id`` (a domain id or an alias)."""
+    return resolve(id)[0]
+
+
+def close_matches(id: str, n: int = 5) -> list[str]:
+    """Registered ids and aliases that look like ``id`` (for "did you mean")."""
+    import difflib
+
+    names = [s.id for s in registered()] + [a.id for a in aliases()]
+    by_lower = {name.lower(): name for name in names}
+    return [by_lower[m] for m in difflib.get_close_matches(id.lower(), list(by_lower), n=n, cutoff=0.5)]
 
 
 def make(id: str, **env_args: Any) -> Domain:
-    """Build the domain registered as ``id``; ``env_args`` override its defaults."""
-    s = spec(id)
-    module_name, _, attr = s.entry_point.partition(":")
-    factory = getattr(importlib.import_module(module_name), attr)
-    domain = factory(**{**s.kwargs, **env_args})
-    domain.id = id
-    domain.env_args = dict(env_args)
+    """Build the domain registered as ``id`` (or an alias); ``env_args`` override its defaults."""
+    s, alias_args = resolve(id)
+    args = {**alias_args, **env_args}
+    factory = _load(s.entry_point)
+    domain = factory(**{**s.kwargs, **args})
+    domain.id = s.id
+    domain.env_args = args
     return domain
+
+
+def adopt(s: DomainSpec) -> None:
+    """Register ``s`` unless its id is registered (a worker process rebuilding a domain
+    that its parent registered at run time, e.g. from a user's module)."""
+    _load_builtin()
+    _REGISTRY.setdefault(s.id, s)
+
+
+def _load(entry_point: str) -> Callable[..., Domain]:
+    module_name, _, attr = entry_point.partition(":")
+    if module_name == "__main__" and "__mp_main__" in sys.modules:
+        module_name = "__mp_main__"  # a spawned worker's name for its parent's main script
+    obj: Any = importlib.import_module(module_name)
+    for part in attr.split("."):
+        obj = getattr(obj, part)
+    return obj
+
+
+_plugins_loaded = False
 
 
 def _load_builtin() -> None:
     # Registration modules are light: they import no simulator.
-    from pbrlang.domains import registry  # noqa: F401
+    from pbrlang.domains import registry, stock_ids  # noqa: F401
+
+    global _plugins_loaded
+    if not _plugins_loaded:
+        _plugins_loaded = True
+        _load_plugins()
+
+
+def _load_plugins() -> None:
+    """Run the ``pbrlang.domains`` entry points of installed packages; a broken one is
+    named in a warning and skipped."""
+    from importlib.metadata import entry_points
+
+    for ep in entry_points(group=ENTRY_POINT_GROUP):
+        try:
+            obj = ep.load()
+            if callable(obj):
+                obj()
+        except Exception as e:  # a plugin's bug must not stop pbrlang
+            warnings.warn(
+                f"pbrlang: domain plugin {ep.name!r} ({ep.value}) failed to load and is skipped: "
+                f"{type(e).__name__}: {e}",
+                RuntimeWarning,
+                stacklevel=2,
+            )

@@ -13,7 +13,8 @@
 * ``render_mode``: ``"rgb_array"`` (:func:`~pbrlang.domains.karel.render.render_rgb`)
   or ``"ansi"`` (the text map).
 
-Gymnasium ids (registered on import of this module, or by :func:`register_gym_envs`)::
+Gymnasium ids (registered by ``import pbrlang`` once Gymnasium is imported, see
+:mod:`pbrlang.gym_ids`; ``gymnasium.make("pbrlang:pbrlang/Karel-Maze-v0")`` needs no import)::
 
     pbrlang/Karel-StairClimber-v0   pbrlang/Karel-FourCorners-v0   pbrlang/Karel-TopOff-v0
     pbrlang/Karel-Maze-v0           pbrlang/Karel-CleanHouse-v0    pbrlang/Karel-Harvester-v0
@@ -31,7 +32,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from pbrlang.domains.base import make
+from pbrlang.domains.base import make, registered
 from pbrlang.domains.karel.render import render_rgb, render_text
 from pbrlang.domains.karel.tasks import TASKS, KarelTask
 from pbrlang.domains.karel.world import NUM_CHANNELS, KarelWorld
@@ -45,8 +46,10 @@ def gym_id(task_id: str) -> str:
     return f"{GYM_NAMESPACE}/Karel-{TASKS[task_id].gym_name}-v{GYM_VERSION}"
 
 
-GYM_IDS: dict[str, str] = {tid: gym_id(tid) for tid in TASKS}
-"""Karel task id -> Gymnasium id."""
+GYM_IDS: dict[str, str] = {
+    s.id: s.gym_id for s in registered() if s.gym_entry_point == f"{__name__}:KarelGymEnv"
+}
+"""Karel task id -> Gymnasium id (as the registry declares them)."""
 
 
 class KarelGymEnv(gym.Env):
@@ -116,11 +119,7 @@ class KarelGymEnv(gym.Env):
 
 def register_gym_envs() -> list[str]:
     """Register every Karel task with Gymnasium (idempotent); returns the ids."""
-    registry = gym.envs.registration.registry
-    for tid, gid in GYM_IDS.items():
-        if gid not in registry:
-            gym.register(id=gid, entry_point=f"{__name__}:KarelGymEnv", kwargs={"task": tid})
+    from pbrlang.gym_ids import register_gym_envs as register_all
+
+    register_all()
     return list(GYM_IDS.values())
-
-
-register_gym_envs()

@@ -1,0 +1,61 @@
+"""pbrlang's domains as Gymnasium ids, registered without importing Gymnasium early.
+
+``import pbrlang`` calls :func:`install`: if Gymnasium is imported already, every
+registered domain that declares a ``gym_id`` is registered with it at once; otherwise a
+finder on ``sys.meta_path`` registers them right after Gymnasium's first import.  Either
+way ``gymnasium.make("pbrlang/Karel-Maze-v0")`` works after ``import pbrlang``, and
+``gymnasium.make("pbrlang:pbrlang/Karel-Maze-v0")`` (which imports ``pbrlang``) with no
+import at all.  The entries are ``"module:class"`` strings, so no domain module is
+imported until an env is made, and ``pbrlang fmt`` never pays for Gymnasium's import.
+"""
+
+from __future__ import annotations
+
+import importlib.abc
+import importlib.util
+import sys
+
+
+def register_gym_envs() -> list[str]:
+    """Register every domain's Gymnasium id with Gymnasium (idempotent); returns them."""
+    import gymnasium
+
+    from pbrlang.domains.base import registered
+
+    table = gymnasium.envs.registration.registry
+    ids = []
+    for s in registered():
+        if s.gym_id:
+            if s.gym_id not in table:
+                gymnasium.register(id=s.gym_id, entry_point=s.gym_entry_point, kwargs={"task": s.id})
+            ids.append(s.gym_id)
+    return ids
+
+
+class _AfterGymnasium(importlib.abc.MetaPathFinder):
+    """Finds ``gymnasium`` as the other finders would, and registers pbrlang's ids once
+    its package has run."""
+
+    def find_spec(self, name, path=None, target=None):
+        if name != "gymnasium":
+            return None
+        sys.meta_path.remove(self)
+        spec = importlib.util.find_spec(name)
+        if spec is None or spec.loader is None or not hasattr(spec.loader, "exec_module"):
+            return spec
+        exec_module = spec.loader.exec_module
+
+        def exec_then_register(module):
+            exec_module(module)
+            register_gym_envs()
+
+        spec.loader.exec_module = exec_then_register
+        return spec
+
+
+def install() -> None:
+    """Register now if Gymnasium is loaded, else as soon as it is."""
+    if "gymnasium" in sys.modules and hasattr(sys.modules["gymnasium"], "register"):
+        register_gym_envs()
+    elif not any(isinstance(f, _AfterGymnasium) for f in sys.meta_path):
+        sys.meta_path.insert(0, _AfterGymnasium())
