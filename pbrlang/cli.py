@@ -563,7 +563,7 @@ def _bench_minigrid(a: argparse.Namespace, listed, workers: int, log) -> int:
 
 
 _GROUP_TITLES = {
-    "task": "the paper's tasks",
+    "task": "tasks",
     "curriculum": "curriculum steps",
     "validation": "validation worlds",
 }
