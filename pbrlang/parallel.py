@@ -14,18 +14,52 @@ from __future__ import annotations
 import multiprocessing as mp
 import os
 import signal
+import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
 from typing import Callable, Iterable
 
-from pbrlang.domains.base import Domain, make
+from pbrlang.domains.base import Domain, DomainSpec, adopt, fork_unsafe_domains, make, spec
 from pbrlang.lang import ast as A
 from pbrlang.runtime.evaluate import Evaluation, SerialEvaluator
 from pbrlang.runtime.outcome import Budget
 
-_CTX = mp.get_context("fork" if "fork" in mp.get_all_start_methods() and os.name == "posix" else "spawn")
-"""fork where there is one (a worker is ready in milliseconds; workers only compute and
-reply on their pipe), spawn elsewhere."""
+START_METHOD_VAR = "PBRLANG_START_METHOD"
+
+
+def start_method() -> str:
+    """How new worker processes start: ``$PBRLANG_START_METHOD`` if set; else fork where
+    there is one and this process holds no state a fork may not copy (every domain made
+    here is :attr:`~pbrlang.domains.base.Domain.fork_safe`, torch not imported): a
+    forked worker is ready in milliseconds (benchmarks/pool_start.py).  Else forkserver
+    (spawn where there is none): workers start from a clean process and rebuild the
+    domain from its registry entry and env args."""
+    available = mp.get_all_start_methods()
+    chosen = os.environ.get(START_METHOD_VAR)
+    if chosen:
+        if chosen not in available:
+            raise ValueError(f"{START_METHOD_VAR}={chosen!r}: this platform has {', '.join(available)}")
+        return chosen
+    if "fork" in available and os.name == "posix" and not fork_unsafe_domains() and "torch" not in sys.modules:
+        return "fork"
+    return "forkserver" if "forkserver" in available else "spawn"
+
+
+def _context(s: DomainSpec):
+    """The multiprocessing context for workers of domain ``s``.  A forkserver imports
+    pbrlang's search and the domain's module once, so its workers fork ready to run."""
+    ctx = mp.get_context(start_method())
+    if ctx.get_start_method() == "forkserver":
+        module = s.entry_point.partition(":")[0]
+        ctx.set_forkserver_preload(["pbrlang.synth.driver"] + ([module] if "__main__" not in module else []))
+    return ctx
+
+
+def _rebuild(s: DomainSpec, env_args: dict) -> Domain:
+    """A worker's domain: the parent's registry entry (a domain the parent registered at
+    run time is then known in a spawned worker too) made with the parent's env args."""
+    adopt(s)
+    return make(s.id, **env_args)
 
 
 def _ignore_interrupts() -> None:
@@ -45,11 +79,11 @@ def default_workers() -> int:
 _DOMAINS: dict = {}
 
 
-def _evaluate_chunk(env: str, env_args: dict, program: A.Program, seeds: list[int], budget: Budget) -> Evaluation:
-    key = (env, tuple(sorted(env_args.items())))
+def _evaluate_chunk(s: DomainSpec, env_args: dict, program: A.Program, seeds: list[int], budget: Budget) -> Evaluation:
+    key = (s.id, tuple(sorted(env_args.items())))
     domain = _DOMAINS.get(key)
     if domain is None:
-        domain = _DOMAINS[key] = make(env, **env_args)
+        domain = _DOMAINS[key] = _rebuild(s, env_args)
     return SerialEvaluator().evaluate(program, domain, seeds, budget)
 
 
@@ -74,8 +108,9 @@ class PoolEvaluator:
         size = max(1, len(seeds) // (self.workers * 4))
         chunks = [seeds[i : i + size] for i in range(0, len(seeds), size)]
         ev = Evaluation()
-        with ProcessPoolExecutor(self.workers, mp_context=_CTX, initializer=_ignore_interrupts) as pool:
-            futures = [pool.submit(_evaluate_chunk, domain.id, domain.env_args, program, c, budget) for c in chunks]
+        s = spec(domain.id)
+        with ProcessPoolExecutor(self.workers, mp_context=_context(s), initializer=_ignore_interrupts) as pool:
+            futures = [pool.submit(_evaluate_chunk, s, domain.env_args, program, c, budget) for c in chunks]
             for f, c in zip(futures, chunks):
                 ev.episodes.extend(f.result().episodes)
                 if progress is not None:
@@ -90,11 +125,11 @@ def evaluator(workers: int):
 # ----- leaf searches --------------------------------------------------------------------
 
 
-def _leaf_worker(conn, env: str, env_args: dict, config, low: str) -> None:
+def _leaf_worker(conn, s: DomainSpec, env_args: dict, config, low: str) -> None:
     from pbrlang.synth.leaves import LeafWorker
 
     _ignore_interrupts()
-    leaves = LeafWorker(make(env, **env_args), config, low)
+    leaves = LeafWorker(_rebuild(s, env_args), config, low)
     while True:
         while not conn.poll() and leaves.think_ahead(conn.poll):
             pass  # waiting: run leaves ahead, or copy other workers' leaves
@@ -119,7 +154,7 @@ class PoolLeaves:
     """
 
     def __init__(self, env: str, env_args: dict, config, low: str, workers: int):
-        self.args = (env, env_args, config, low)
+        self.args = (spec(env), env_args, config, low)
         self.workers = max(1, workers)
         self.conns: list = []
         self.procs: list = []
@@ -128,9 +163,10 @@ class PoolLeaves:
         """Simulations each worker has finished per leaf, as of its last reply."""
 
     def _start(self) -> None:
+        ctx = _context(self.args[0])
         for _ in range(self.workers):
-            parent, child = _CTX.Pipe()
-            p = _CTX.Process(target=_leaf_worker, args=(child, *self.args), daemon=True)
+            parent, child = ctx.Pipe()
+            p = ctx.Process(target=_leaf_worker, args=(child, *self.args), daemon=True)
             p.start()
             child.close()
             self.conns.append(parent)
@@ -174,11 +210,11 @@ class PoolLeaves:
 # ----- restart attempts -----------------------------------------------------------------
 
 
-def _attempt_worker(conn, env: str, env_args: dict, sketch, method: str) -> None:
+def _attempt_worker(conn, s: DomainSpec, env_args: dict, sketch, method: str) -> None:
     from pbrlang.synth.driver import Search, search_best
 
     _ignore_interrupts()
-    domain = make(env, **env_args)  # kept from one attempt to the next, with its cache of starts
+    domain = _rebuild(s, env_args)  # kept from one attempt to the next, with its cache of starts
     while True:
         msg = conn.recv()
         if msg is None:
@@ -211,9 +247,11 @@ class PoolAttempts:
         self.procs: list = []
         self.running: dict[int, int] = {}
         """Attempt -> the worker running it."""
+        s = spec(env)
+        ctx = _context(s)
         for _ in range(max(1, workers)):
-            parent, child = _CTX.Pipe()
-            p = _CTX.Process(target=_attempt_worker, args=(child, env, env_args, sketch, method), daemon=True)
+            parent, child = ctx.Pipe()
+            p = ctx.Process(target=_attempt_worker, args=(child, s, env_args, sketch, method), daemon=True)
             p.start()
             child.close()
             self.conns.append(parent)

@@ -234,7 +234,17 @@ def make(id: str, **env_args: Any) -> Domain:
     domain = factory(**{**s.kwargs, **args})
     domain.id = s.id
     domain.env_args = args
+    if not domain.fork_safe:
+        _FORK_UNSAFE.add(s.id)
     return domain
+
+
+_FORK_UNSAFE: set[str] = set()
+
+
+def fork_unsafe_domains() -> frozenset[str]:
+    """The ids of domains made in this process that forbid forking it (``fork_safe``)."""
+    return frozenset(_FORK_UNSAFE)
 
 
 def adopt(s: DomainSpec) -> None:

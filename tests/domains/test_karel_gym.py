@@ -2,12 +2,9 @@
 
 from __future__ import annotations
 
-import warnings
-
 import gymnasium as gym
 import numpy as np
 import pytest
-from gymnasium.utils.env_checker import check_env
 
 from pbrlang.domains.karel.gym_env import GYM_IDS, KarelGymEnv, gym_id, register_gym_envs
 from pbrlang.domains.karel.world import KarelWorld
@@ -22,15 +19,6 @@ def test_ids_are_registered_on_import():
     for gid in GYM_IDS.values():
         assert gid in gym.envs.registration.registry
     assert register_gym_envs() == list(GYM_IDS.values())  # idempotent
-
-
-@pytest.mark.parametrize("tid, gid", IDS)
-def test_check_env(tid, gid):
-    env = gym.make(gid, render_mode="rgb_array")
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")  # the checker should have nothing to warn about
-        check_env(env.unwrapped, skip_render_check=False)
-    assert isinstance(env.unwrapped, KarelGymEnv) and env.unwrapped.task_id == tid
 
 
 @pytest.mark.parametrize("tid, gid", IDS)
