@@ -95,3 +95,15 @@ def test_badly_declared_functions_are_refused_with_their_names():
         GymnasiumDomain("CliffWalking-v1", predicates=[_world_only], skills=[_world_only])
     with pytest.raises(ValueError, match="needs a name"):
         GymnasiumDomain("CliffWalking-v1", predicates=[lambda w: True], skills=[lake.moveUp])
+
+
+def test_the_examples_task_file_and_program_fit_its_domain():
+    from pbrlang.lang.loader import load
+    from pbrlang.runtime.evaluate import SerialEvaluator
+    from pbrlang.synth.task import check_task, load_task
+
+    here = Path(lake.__file__).parent
+    task = load_task(here / "frozenlake.toml")
+    check_task(task, lake.make_domain(**task.env_args).signature)
+    program = load(here / "frozenlake.pbr").linked()
+    assert SerialEvaluator().evaluate(program, lake.make_domain(), range(3)).mean_reward == 1.0
