@@ -192,7 +192,9 @@ def test_an_alias_makes_the_stock_environment(a):
         return
     import minigrid  # noqa: F401  (registers MiniGrid's ids)
 
-    stock = gymnasium.make(a.id).unwrapped
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)  # MiniGrid's older versions of an id
+        stock = gymnasium.make(a.id).unwrapped
     for seed in SEEDS:
         stock.reset(seed=seed)
         env = d.reset(seed).env
