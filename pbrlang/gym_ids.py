@@ -14,6 +14,7 @@ from __future__ import annotations
 import importlib.abc
 import importlib.util
 import sys
+import warnings
 
 
 def register_gym_envs() -> list[str]:
@@ -34,20 +35,32 @@ def register_gym_envs() -> list[str]:
 
 class _AfterGymnasium(importlib.abc.MetaPathFinder):
     """Finds ``gymnasium`` as the other finders would, and registers pbrlang's ids once
-    its package has run."""
+    its package has run (then leaves ``sys.meta_path``)."""
+
+    def __init__(self) -> None:
+        self._finding = False
 
     def find_spec(self, name, path=None, target=None):
-        if name != "gymnasium":
+        if name != "gymnasium" or self._finding:
             return None
-        sys.meta_path.remove(self)
-        spec = importlib.util.find_spec(name)
+        self._finding = True
+        try:
+            spec = importlib.util.find_spec(name)
+        finally:
+            self._finding = False
         if spec is None or spec.loader is None or not hasattr(spec.loader, "exec_module"):
             return spec
         exec_module = spec.loader.exec_module
 
         def exec_then_register(module):
             exec_module(module)
-            register_gym_envs()
+            if self in sys.meta_path:
+                sys.meta_path.remove(self)
+            try:
+                register_gym_envs()
+            except Exception as e:  # never break the user's import of gymnasium
+                warnings.warn(f"pbrlang: could not register its Gymnasium ids: {type(e).__name__}: {e}",
+                              RuntimeWarning, stacklevel=2)
 
         spec.loader.exec_module = exec_then_register
         return spec

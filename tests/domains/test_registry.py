@@ -111,6 +111,8 @@ def test_import_pbrlang_imports_no_simulator_and_gymnasium_ids_need_no_domain_im
         heavy = ("gymnasium", "minigrid", "torch", "numpy", "highway_env", "mujoco")
         bad = [m for m in sys.modules if m.split(".")[0] in heavy or m.startswith("pbrlang.domains.")]
         assert not bad, bad
+        import importlib.util
+        assert importlib.util.find_spec("gymnasium")  # a look that imports nothing changes nothing
         import gymnasium  # after pbrlang: its ids are registered once gymnasium is imported
         env = gymnasium.make("pbrlang/Karel-Maze-v0")
         assert env.reset(seed=0)[0].shape == (8, 8, 16)
