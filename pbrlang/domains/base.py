@@ -288,9 +288,7 @@ def _load_plugins() -> None:
             if callable(obj):
                 obj()
         except Exception as e:  # a plugin's bug must not stop pbrlang
-            warnings.warn(
-                f"pbrlang: domain plugin {ep.name!r} ({ep.value}) failed to load and is skipped: "
-                f"{type(e).__name__}: {e}",
-                RuntimeWarning,
-                stacklevel=2,
+            warnings.warn_explicit(  # shown as "pbrlang:0: RuntimeWarning: domain plugin ..."
+                f"domain plugin {ep.name!r} ({ep.value}) failed to load and is skipped: {type(e).__name__}: {e}",
+                RuntimeWarning, filename="pbrlang", lineno=0, module=__name__,
             )
