@@ -14,7 +14,6 @@ no simulator is imported before a domain is made (``pbrlang fmt`` stays fast).
 from __future__ import annotations
 
 import importlib
-import sys
 import warnings
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
@@ -256,8 +255,6 @@ def adopt(s: DomainSpec) -> None:
 
 def _load(entry_point: str) -> Callable[..., Domain]:
     module_name, _, attr = entry_point.partition(":")
-    if module_name == "__main__" and "__mp_main__" in sys.modules:
-        module_name = "__mp_main__"  # a spawned worker's name for its parent's main script
     obj: Any = importlib.import_module(module_name)
     for part in attr.split("."):
         obj = getattr(obj, part)
