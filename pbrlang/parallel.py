@@ -14,35 +14,71 @@ from __future__ import annotations
 import multiprocessing as mp
 import os
 import signal
+import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures import wait as wait_futures
 from typing import Callable, Iterable
 
-from pbrlang.domains.base import Domain, make
+from pbrlang.domains.base import Domain, DomainSpec, adopt, fork_unsafe_domains, make, spec
 from pbrlang.lang import ast as A
 from pbrlang.runtime.evaluate import Evaluation, SerialEvaluator
 from pbrlang.runtime.outcome import Budget
 
-_CTX = mp.get_context("fork" if "fork" in mp.get_all_start_methods() and os.name == "posix" else "spawn")
-"""fork where there is one (a worker is ready in milliseconds; workers only compute and
-reply on their pipe), spawn elsewhere."""
+START_METHOD_VAR = "PBRLANG_START_METHOD"
 
 
-def _worker_signals(stop=None) -> None:
+def start_method() -> str:
+    """How new worker processes start: ``$PBRLANG_START_METHOD`` if set; else fork where
+    there is one and this process holds no state a fork may not copy (every domain made
+    here is :attr:`~pbrlang.domains.base.Domain.fork_safe`, torch not imported): a
+    forked worker is ready in milliseconds (benchmarks/pool_start.py).  Else forkserver
+    (spawn where there is none): workers start from a clean process and rebuild the
+    domain from its registry entry and env args."""
+    available = mp.get_all_start_methods()
+    chosen = os.environ.get(START_METHOD_VAR)
+    if chosen:
+        if chosen not in available:
+            raise ValueError(f"{START_METHOD_VAR}={chosen!r}: this platform has {', '.join(available)}")
+        return chosen
+    if "fork" in available and os.name == "posix" and not fork_unsafe_domains() and "torch" not in sys.modules:
+        return "fork"
+    return "forkserver" if "forkserver" in available else "spawn"
+
+
+def _context(s: DomainSpec):
+    """The multiprocessing context for workers of domain ``s``.  A forkserver imports
+    pbrlang's search and the domain's module once, so its workers fork ready to run."""
+    ctx = mp.get_context(start_method())
+    if ctx.get_start_method() == "forkserver":
+        module = s.entry_point.partition(":")[0]
+        ctx.set_forkserver_preload(["pbrlang.synth.driver"] + ([module] if "__main__" not in module else []))
+    return ctx
+
+
+def _rebuild(s: DomainSpec, env_args: dict) -> Domain:
+    """A worker's domain: the parent's registry entry (a domain the parent registered at
+    run time is then known in a spawned worker too) made with the parent's env args."""
+    adopt(s)
+    return make(s.id, **env_args)
+
+
+def _worker_signals(stop=None, main: int | None = None) -> None:
     """A worker passes SIGINT and SIGTERM on to the main process, which stops the run,
     writes its results and ends the workers; the worker itself does not die of them (a
     reply the main process waits for is never lost) but stops its current work when it
     shares the pool's ``stop`` event.  So a signal to the whole process group (Ctrl-C,
     ``timeout``, systemd, a scheduler) or to any one worker ends the run the same way.
-    The pools end their workers with SIGKILL."""
+    The pools end their workers with SIGKILL.  ``main`` is the main process (under
+    forkserver a worker's parent is the fork server), default the parent."""
     parent = os.getppid()
+    main = parent if main is None else main
 
     def forward(signum, frame):
         if stop is not None:
             stop.set()
         if os.getppid() == parent:  # not a process that adopted an orphan
-            os.kill(parent, signum)
+            os.kill(main, signum)
 
     signal.signal(signal.SIGINT, forward)
     signal.signal(signal.SIGTERM, forward)
@@ -62,11 +98,11 @@ def default_workers() -> int:
 _DOMAINS: dict = {}
 
 
-def _evaluate_chunk(env: str, env_args: dict, program: A.Program, seeds: list[int], budget: Budget) -> Evaluation:
-    key = (env, tuple(sorted(env_args.items())))
+def _evaluate_chunk(s: DomainSpec, env_args: dict, program: A.Program, seeds: list[int], budget: Budget) -> Evaluation:
+    key = (s.id, tuple(sorted(env_args.items())))
     domain = _DOMAINS.get(key)
     if domain is None:
-        domain = _DOMAINS[key] = make(env, **env_args)
+        domain = _DOMAINS[key] = _rebuild(s, env_args)
     return SerialEvaluator().evaluate(program, domain, seeds, budget)
 
 
@@ -91,9 +127,11 @@ class PoolEvaluator:
         size = max(1, len(seeds) // (self.workers * 4))
         chunks = [seeds[i : i + size] for i in range(0, len(seeds), size)]
         ev = Evaluation()
-        pool = ProcessPoolExecutor(self.workers, mp_context=_CTX, initializer=_worker_signals)
+        s = spec(domain.id)
+        pool = ProcessPoolExecutor(self.workers, mp_context=_context(s), initializer=_worker_signals,
+                                   initargs=(None, os.getpid()))
         try:
-            futures = [pool.submit(_evaluate_chunk, domain.id, domain.env_args, program, c, budget) for c in chunks]
+            futures = [pool.submit(_evaluate_chunk, s, domain.env_args, program, c, budget) for c in chunks]
             for f, c in zip(futures, chunks):
                 while progress is not None and not f.done():
                     wait_futures([f], timeout=0.1)
@@ -118,11 +156,11 @@ def evaluator(workers: int):
 # ----- leaf searches --------------------------------------------------------------------
 
 
-def _leaf_worker(conn, stop, env: str, env_args: dict, config, low: str) -> None:
+def _leaf_worker(conn, stop, main: int, s: DomainSpec, env_args: dict, config, low: str) -> None:
     from pbrlang.synth.leaves import LeafWorker
 
-    _worker_signals(stop)
-    leaves = LeafWorker(make(env, **env_args), config, low, stop.is_set)
+    _worker_signals(stop, main)
+    leaves = LeafWorker(_rebuild(s, env_args), config, low, stop.is_set)
     waiting = lambda: conn.poll() or stop.is_set()  # noqa: E731
     try:
         while True:
@@ -151,7 +189,7 @@ class PoolLeaves:
     """
 
     def __init__(self, env: str, env_args: dict, config, low: str, workers: int):
-        self.args = (env, env_args, config, low)
+        self.args = (spec(env), env_args, config, low)
         self.workers = max(1, workers)
         self.conns: list = []
         self.procs: list = []
@@ -162,10 +200,11 @@ class PoolLeaves:
         """Set when the run is cut short: the workers then answer at once."""
 
     def _start(self) -> None:
-        self.stop = _CTX.Event()
+        ctx = _context(self.args[0])
+        self.stop = ctx.Event()
         for _ in range(self.workers):
-            parent, child = _CTX.Pipe()
-            p = _CTX.Process(target=_leaf_worker, args=(child, self.stop, *self.args), daemon=True)
+            parent, child = ctx.Pipe()
+            p = ctx.Process(target=_leaf_worker, args=(child, self.stop, os.getpid(), *self.args), daemon=True)
             p.start()
             child.close()
             self.conns.append(parent)
@@ -225,11 +264,11 @@ class PoolLeaves:
 # ----- restart attempts -----------------------------------------------------------------
 
 
-def _attempt_worker(conn, env: str, env_args: dict, sketch, method: str) -> None:
+def _attempt_worker(conn, main: int, s: DomainSpec, env_args: dict, sketch, method: str) -> None:
     from pbrlang.synth.driver import Search
 
-    _worker_signals()
-    domain = make(env, **env_args)  # kept from one attempt to the next, with its cache of starts
+    _worker_signals(main=main)
+    domain = _rebuild(s, env_args)  # kept from one attempt to the next, with its cache of starts
     while True:
         msg = conn.recv()
         if msg is None:
@@ -262,9 +301,11 @@ class PoolAttempts:
         self.procs: list = []
         self.running: dict[int, int] = {}
         """Attempt -> the worker running it."""
+        s = spec(env)
+        ctx = _context(s)
         for _ in range(max(1, workers)):
-            parent, child = _CTX.Pipe()
-            p = _CTX.Process(target=_attempt_worker, args=(child, env, env_args, sketch, method), daemon=True)
+            parent, child = ctx.Pipe()
+            p = ctx.Process(target=_attempt_worker, args=(child, os.getpid(), s, env_args, sketch, method), daemon=True)
             p.start()
             child.close()
             self.conns.append(parent)
