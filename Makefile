@@ -20,7 +20,7 @@ test: $(STAMP)
 	$(BIN)/python -m pytest
 
 bench: $(STAMP)
-	$(BIN)/python benchmarks/interpreter_speed.py
+	$(BIN)/pbrlang bench interpreter --out out/bench
 	$(BIN)/pbrlang bench karel --tables 5,6 --methods prog --trials 5 --budget 120 --out out/bench/sket_prog
 	$(BIN)/pbrlang bench karel --tables 1,2,4 --methods pbr --trials 3 --budget 120 --out out/bench/pbr
 

@@ -4,7 +4,10 @@ Every cell is ``trials`` synthesis runs (run seeds 0..K-1, so different training
 seeds), each evaluated on evaluation seeds 0..E-1, exactly as ``pbrlang synth``
 does them.  Results go to ``<out>/karel.json`` after every run — a bench that is
 stopped keeps what it finished, and running it again skips runs already there
-with the same settings — and the tables to ``<out>/karel.md``.
+with the same settings — and the page to ``<out>/karel.md`` (or ``--page``).
+The JSON keeps the settings, so a page can be made again from one or more
+recorded results files without running a search (``page_from``): the pages in
+docs/benchmarks/ are made so, and a test checks they are.
 
 Tables: 1 and 2 (mean reward and time of PBR against EnumS, EnumR,
 PBR_Sket+EnumR and EnumS+PBR_Prog), 4 (PBR's programs at 100x100), 5 and 6
@@ -17,6 +20,7 @@ from __future__ import annotations
 import datetime
 import json
 import multiprocessing as mp
+import os
 import platform
 import statistics
 import time
@@ -86,6 +90,28 @@ class BenchSettings:
     budget: float
     workers: int
     out: Path
+    page: Path | None = None
+    """Where the Markdown page goes (None: ``<out>/karel.md``)."""
+
+    def record(self) -> dict:
+        """What the JSON keeps so that a page can be made from it alone."""
+        return {"tables": list(self.tables), "tasks": list(self.tasks), "methods": self.methods and list(self.methods),
+                "trials": self.trials, "eval_seeds": self.eval_seeds, "budget": self.budget, "workers": self.workers}
+
+    @classmethod
+    def from_record(cls, r: dict, out: Path) -> "BenchSettings":
+        return cls(tables=tuple(r["tables"]), tasks=tuple(r["tasks"]), methods=r["methods"] and tuple(r["methods"]),
+                   trials=r["trials"], eval_seeds=r["eval_seeds"], budget=r["budget"], workers=r["workers"], out=out)
+
+    def command(self) -> str:
+        """The ``pbrlang bench karel`` command line that makes these runs."""
+        parts = ["pbrlang bench karel", "--tables", ",".join(self.tables)]
+        if self.methods:
+            parts += ["--methods", ",".join(self.methods)]
+        if self.tasks != KAREL_TASKS:
+            parts += ["--tasks", ",".join(self.tasks)]
+        return " ".join(parts + ["--trials", str(self.trials), "--budget", f"{self.budget:g}",
+                                 "--eval-seeds", str(self.eval_seeds), "--workers", str(self.workers)])
 
 
 def _task(name: str, v: Variant, s: BenchSettings):
@@ -141,12 +167,11 @@ def bench_karel(s: BenchSettings, log: Callable[[str], None] = print) -> dict:
                 data["runs"][key]["variant"] = v.label
                 log(f"{v.label:16s} {name:13s} trial {trial}: {r['status']:9s} eval {r['eval_reward']:.3f} "
                     f"in {r['search_time_s']:.2f} s ({r['candidates']:,} candidates; {time.perf_counter() - t0:.1f} s wall)")
-                _save(data, json_path, s.workers)
+                save(data, json_path, s.record())
     if "4" in s.tables:
         _large(data, s, log)
-        _save(data, json_path, s.workers)
-    md = render(data, s)
-    write_atomic(s.out / "karel.md", md)
+    save(data, json_path, s.record())
+    write_atomic(s.page or s.out / "karel.md", render([(str(json_path), data)], (s.page or s.out / "karel.md").parent))
     return data
 
 
@@ -173,17 +198,54 @@ def _load(path: Path, empty: dict) -> dict:
     return json.loads(path.read_text()) if path.exists() else empty
 
 
-def _save(data: dict, path: Path, workers: int) -> None:
-    data["machine"] = f"{platform.node()} ({platform.machine()}, CPython {platform.python_version()}, workers {workers})"
+def save(data: dict, path: Path, settings: dict) -> None:
+    """Write the results with the settings, machine and date a page is made from."""
+    data["settings"] = settings
+    data["machine"] = (f"{platform.node()} ({platform.machine()}, CPython {platform.python_version()}, "
+                       f"workers {settings['workers']})")
     data["date"] = datetime.date.today().isoformat()
     write_atomic(path, json.dumps(data, indent=1) + "\n")
 
 
-# ----- tables ------------------------------------------------------------------------------
+def recorded(path: Path, suite: str, keys: tuple[str, ...]) -> dict:
+    """Recorded results for a page; an error naming the file when they are not ``pbrlang bench
+    suite``'s (its results hold ``keys``, and ``settings`` holds what the page needs)."""
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise ValueError(f"{path}: cannot read recorded results: {e}") from None
+    if not isinstance(data, dict) or not isinstance(data.get("settings"), dict) or any(k not in data for k in keys):
+        raise ValueError(f"{path}: not the results of a pbrlang bench {suite} run")
+    return data
 
 
-def _cells(data: dict, v: Variant, name: str, s: BenchSettings) -> list[dict]:
-    return [r for t in range(s.trials) if (r := data["runs"].get(run_key(v, name, t, s))) is not None]
+# ----- the page ------------------------------------------------------------------------------
+
+Source = tuple[str, dict]
+"""A results file as the page names it, and its contents."""
+
+
+def _settings(src: Source) -> BenchSettings:
+    return BenchSettings.from_record(src[1]["settings"], Path("."))
+
+
+def _cell(sources: list[Source], v: Variant, name: str) -> tuple[list[dict], BenchSettings | None]:
+    """The runs of one table cell: from the last source that has them."""
+    for src in reversed(sources):
+        s = _settings(src)
+        runs = [r for t in range(s.trials) if (r := src[1]["runs"].get(run_key(v, name, t, s))) is not None]
+        if runs:
+            return runs, s
+    return [], None
+
+
+def _large_cell(sources: list[Source], name: str) -> list[dict]:
+    for src in reversed(sources):
+        s = _settings(src)
+        vals = [x for t in range(s.trials) if (x := src[1].get("large", {}).get(run_key(MAIN[-1], name, t, s)))]
+        if vals:
+            return vals
+    return []
 
 
 def _mean_std(xs: list[float]) -> str:
@@ -194,12 +256,16 @@ def _mean_std(xs: list[float]) -> str:
     return f"{statistics.fmean(xs):.2f} ({statistics.pstdev(xs):.2f})"
 
 
-def _time_cell(runs: list[dict], budget: float) -> str:
+def _solved(runs: list[dict]) -> list[dict]:
+    return [r for r in runs if r["eval_reward"] >= 1.0 - 1e-9]
+
+
+def _time_cell(runs: list[dict], s: BenchSettings | None) -> str:
     if not runs:
         return "-"
-    ok = [r for r in runs if r["eval_reward"] >= 1.0 - 1e-9]
+    ok = _solved(runs)
     if not ok:
-        return f">{budget:g}s"
+        return f">{s.budget:g}s"
     times = [r["search_time_s"] for r in runs]
     if len(times) == 1:
         return f"{times[0]:.2f}"
@@ -209,50 +275,122 @@ def _time_cell(runs: list[dict], budget: float) -> str:
     return cell
 
 
-def render(data: dict, s: BenchSettings) -> str:
-    lines = [
-        "# Karel benchmark (pbrlang bench karel)",
+def _median_cell(runs: list[dict], s: BenchSettings | None) -> str:
+    """The headline time: the median over trials when every trial reached 1.0."""
+    if not runs:
+        return "-"
+    if len(_solved(runs)) < len(runs):
+        return f">{s.budget:g}s" if not _solved(runs) else f">{s.budget:g}s ({len(_solved(runs))}/{len(runs)} at 1.0)"
+    return f"{statistics.median(r['search_time_s'] for r in runs):.2f}"
+
+
+def _paper(label: str, name: str) -> str:
+    if label not in PAPER_TIME or name not in KAREL_TASKS[:6]:
+        return "-"
+    x = PAPER_TIME[label][KAREL_TASKS.index(name)]
+    return ">2h" if x is None else f"{x:g}"
+
+
+def render(sources: list[Source], page_dir: Path) -> str:
+    """The page: the headline table against the paper, what was run, then the paper's tables;
+    links to the results files are relative to ``page_dir``."""
+    settings = [_settings(src) for src in sources]
+    tables = [t for t in TABLE_VARIANTS if any(t in s.tables for s in settings)]
+    tasks = [n for n in KAREL_TASKS if any(n in s.tasks for s in settings)]
+    present = [v for v in dict.fromkeys(v for t in tables for v in TABLE_VARIANTS[t])
+               if any(_cell(sources, v, n)[0] for n in tasks)]
+    lead = [v for v in (MAIN[-1], ABLATION[-1]) if v in present]
+    head = ["task"] + [c for v in lead for c in (f"{v.label} reward", f"{v.label} time (s)",
+                                                  f"paper {v.label} (s)")]
+    large = "4" in tables and any(_large_cell(sources, n) for n in tasks)
+    head += ["PBR at 100×100"] if large else []
+    title = "PBR" if MAIN[-1] in lead else (lead[0].label if lead else "Karel")
+    lines = [f"# Karel: {title} against the paper (Tables {', '.join(tables)})", "",
+             "| " + " | ".join(head) + " |", "|---|" + "---:|" * (len(head) - 1)]
+    for n in tasks:
+        row = [n]
+        for v in lead:
+            runs, s = _cell(sources, v, n)
+            reward = f"{statistics.fmean(r['eval_reward'] for r in runs):.2f}" if runs else "-"
+            row += [reward + (f" ({len(_solved(runs))}/{len(runs)} at 1.0)" if len(runs) > 1 else ""),
+                    _median_cell(runs, s), _paper(v.label, n)]
+        if large:
+            vals = _large_cell(sources, n)
+            row.append(f"{min(x['reward'] for x in vals):.3f} (min of {len(vals)})" if vals else "-")
+        lines.append("| " + " | ".join(row) + " |")
+    lines += [
         "",
-        f"Machine: {data.get('machine', '?')}. Date: {data.get('date', '?')}. Trials per cell: {s.trials} "
-        f"(run seeds 0..{s.trials - 1}); evaluation over seeds 0..{s.eval_seeds - 1}; time budget {s.budget:g} s per run.",
-        "Reward: the program's mean reward over the evaluation seeds; mean (std) over trials. "
-        f"Time: search seconds; mean (std) and median over trials; >{s.budget:g}s: no trial reached 1.0.",
+        "Reward: the synthesized program's mean reward over the evaluation seeds, mean over trials (a trial is one "
+        "synthesis run with its own run seed, so its own training worlds, in a fresh process). Time: search seconds "
+        "until the program is found, median over trials; `>Bs`: not every trial reached 1.0 within B seconds. "
+        "Paper: its Tables 2 and 6 (2-hour budget)."
+        + (" 100×100: the lowest reward of a trial's program on 100×100 worlds (Table 4)." if large else ""),
+        "",
+        "## How it was run",
         "",
     ]
-    tasks = list(s.tasks)
+    for (path, data), s in zip(sources, settings):
+        lines += [f"- `{s.command()}` → [`{path}`]({link(path, page_dir)}): {data.get('machine', '?')}, "
+                  f"{data.get('date', '?')}; {s.trials} trial{'s' if s.trials > 1 else ''}, evaluation seeds 0..{s.eval_seeds - 1}."]
+    lines += ["", "A cell comes from the last of these files that has it. Make this page again from them with "
+              "`pbrlang bench karel " + " ".join(f"--from {p}" for p, _ in sources) + " --page PAGE`.", ""]
+    lines += _tables(sources, tables, tasks, present)
+    return "\n".join(lines)
+
+
+def link(path: str, page_dir: Path) -> str:
+    """``path`` as a relative link from a page in ``page_dir``."""
+    return Path(os.path.relpath(Path(path).resolve(), page_dir.resolve())).as_posix()
+
+
+def _tables(sources: list[Source], tables: list[str], tasks: list[str], present: list[Variant]) -> list[str]:
+    lines = []
     head = "| method | " + " | ".join(tasks) + " |"
     rule = "|---|" + "---:|" * len(tasks)
 
     def table(title: str, variants, cell) -> None:
-        lines.extend([f"## {title}", "", head, rule])
-        for v in variants:
-            if s.methods and v.method not in s.methods:
-                continue
-            lines.append(f"| {v.label} | " + " | ".join(cell(v, n) for n in tasks) + " |")
-        lines.append("")
+        rows = [v for v in variants if v in present]
+        if rows:
+            lines.extend([f"## {title}", "", head, rule])
+            lines.extend(f"| {v.label} | " + " | ".join(cell(v, n) for n in tasks) + " |" for v in rows)
+            lines.append("")
 
-    reward = lambda v, n: _mean_std([r["eval_reward"] for r in _cells(data, v, n, s)])  # noqa: E731
-    timing = lambda v, n: _time_cell(_cells(data, v, n, s), s.budget)  # noqa: E731
-    if "1" in s.tables:
+    def reward(v, n):
+        return _mean_std([r["eval_reward"] for r in _cell(sources, v, n)[0]])
+
+    def timing(v, n):
+        return _time_cell(*_cell(sources, v, n))
+
+    if "1" in tables:
         table("Table 1: mean reward (std)", MAIN, reward)
-    if "2" in s.tables:
-        table("Table 2: time in seconds", MAIN, timing)
-    if "4" in s.tables:
-        lines.extend(["## Table 4: PBR's programs at 100x100", "", "| task | reward per trial |", "|---|---|"])
+    if "2" in tables:
+        table("Table 2: time in seconds, mean (std)", MAIN, timing)
+    if "4" in tables:
+        lines.extend(["## Table 4: PBR's programs at 100×100", "", "| task | reward per trial |", "|---|---|"])
         for n in tasks:
-            if n in LARGE_TASKS:
-                vals = [data["large"].get(run_key(MAIN[-1], n, t, s)) for t in range(s.trials)]
-                lines.append(f"| {n} | " + ", ".join(f"{x['reward']:.3f} ({x['seeds']} seeds)" for x in vals if x) + " |")
+            if vals := _large_cell(sources, n):
+                lines.append(f"| {n} | " + ", ".join(f"{x['reward']:.3f}" for x in vals)
+                             + f" ({vals[0]['seeds']} seeds each) |")
         lines.append("")
-    if "5" in s.tables:
+    if "5" in tables:
         table("Table 5: mean reward (std), ground-truth sketch given", ABLATION + (MAIN[-1],), reward)
-    if "6" in s.tables:
+    if "6" in tables:
         table("Table 6: time in seconds, ground-truth sketch given", ABLATION + (MAIN[-1],), timing)
-    if "7" in s.tables:
+    if "7" in tables:
         table("Table 7: PBR's time in seconds by lambda", LAMBDA, timing)
-    paper = ["## Paper times (seconds; >2h: not found)", "", "| method | " + " | ".join(KAREL_TASKS[:6]) + " |",
-             "|---|" + "---:|" * 6]
-    for label, ts in PAPER_TIME.items():
-        paper.append(f"| {label} | " + " | ".join(">2h" if x is None else f"{x:g}" for x in ts) + " |")
-    lines.extend(paper + [""])
-    return "\n".join(lines)
+    paper = ["## The paper's times (seconds; >2h: not found in 2 hours)", "",
+             "| method | " + " | ".join(KAREL_TASKS[:6]) + " |", "|---|" + "---:|" * 6]
+    paper += [f"| {label} | " + " | ".join(">2h" if x is None else f"{x:g}" for x in ts) + " |"
+              for label, ts in PAPER_TIME.items() if any(v.label == label for v in present)]
+    return lines + paper + [""]
+
+
+def page_from(paths: list[Path], page: Path) -> str:
+    """Make the page from recorded results alone (no search runs)."""
+    sources = [(str(p), recorded(p, "karel", ("runs", "large"))) for p in paths]
+    for path, data in sources:
+        if not {"tables", "tasks", "trials", "budget"} <= data["settings"].keys():
+            raise ValueError(f"{path}: not the results of a pbrlang bench karel run")
+    text = render(sources, page.parent)
+    write_atomic(page, text)
+    return text

@@ -2,7 +2,8 @@
 
 Three parts, all written to ``<out>/minigrid.json`` after every run (a stopped
 bench keeps what it finished; running it again skips what is there) and
-rendered to ``<out>/minigrid.md``:
+rendered to ``<out>/minigrid.md`` (or ``--page``); the JSON keeps the settings
+and the curriculum's steps, so ``page_from`` makes the page again from it alone:
 
 - **curriculum**: the curriculum file, ``trials`` times (run seed = trial), each
   trial with its own library ``<out>/minigrid/trial<k>/lib`` and its programs
@@ -21,7 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-from pbrlang.bench import ROOT, _isolated, _load, _save
+from pbrlang.bench import ROOT, _isolated, _load, link, recorded, save
 from pbrlang.domains.base import make
 from pbrlang.fileio import write_atomic
 from pbrlang.lang.parser import parse
@@ -68,12 +69,25 @@ class MiniGridBench:
     """The trials to run (None: all of ``0..trials-1``); the tables cover every trial in the JSON."""
     parts: tuple[str, ...] = PARTS
     """The parts to run; the others are only rendered from what the JSON holds."""
+    page: Path | None = None
+    """Where the Markdown page goes (None: ``<out>/minigrid.md``)."""
 
     def runs(self, part: str) -> list[int]:
         """The trials of ``part`` this bench runs."""
         if part not in self.parts:
             return []
         return [t for t in range(self.trials) if self.run_trials is None or t in self.run_trials]
+
+
+def _record(s: MiniGridBench, files: dict[str, Path]) -> dict:
+    """What the JSON keeps so that a page can be made from it alone."""
+    try:
+        curriculum = s.curriculum.resolve().relative_to(ROOT).as_posix()
+    except ValueError:
+        curriculum = str(s.curriculum)
+    return {"curriculum": curriculum, "steps": [[n, procedure_name(load_task(f))] for n, f in files.items()],
+            "scratch_tasks": list(s.scratch_tasks), "scratch_overrides": SCRATCH_OVERRIDES, "trials": s.trials,
+            "eval_seeds": s.eval_seeds, "budget": s.budget, "workers": s.workers}
 
 
 def _key(part: str, task: str, trial: int, s: MiniGridBench) -> str:
@@ -111,7 +125,7 @@ def bench_minigrid(s: MiniGridBench, log: Callable[[str], None] = print) -> dict
         def keep(result, trial=trial):
             if result.record is not None:  # a skipped step keeps the record of the run that made it
                 data["curriculum"][_key("curriculum", result.task, trial, s)] = {k: result.record.get(k) for k in KEEP}
-                _save(data, path, s.workers)
+                save(data, path, _record(s, files))
 
         log(f"curriculum trial {trial}")
         run_curriculum(dataclasses.replace(cur, library=_trial_dir(s, trial) / "lib"), seed=trial,
@@ -128,10 +142,11 @@ def bench_minigrid(s: MiniGridBench, log: Callable[[str], None] = print) -> dict
                 data["scratch"][key] = {k: r.get(k) for k in KEEP}
                 log(f"without curriculum {name} trial {trial}: {r['status']}, eval {r['eval_reward']:.3f} "
                     f"in {r['search_time_s']:.1f} s")
-                _save(data, path, s.workers)
+                save(data, path, _record(s, files))
     _larger(data, files, s, log)
-    _save(data, path, s.workers)
-    write_atomic(s.out / "minigrid.md", render(data, files, s))
+    save(data, path, _record(s, files))
+    page = s.page or s.out / "minigrid.md"
+    write_atomic(page, render(str(path), data, page.parent))
     return data
 
 
@@ -157,10 +172,24 @@ def _larger(data: dict, files: dict, s: MiniGridBench, log) -> None:
             log(f"larger rooms {name} {LARGER[env]} trial {trial}: {ev.mean_reward:.3f} over {n} seeds")
 
 
-# ----- tables ------------------------------------------------------------------------------
+# ----- the page ------------------------------------------------------------------------------
 
 
-def _runs(data: dict, part: str, name: str, s: MiniGridBench) -> list[dict]:
+@dataclass(frozen=True)
+class _Recorded:
+    """The settings a results file was made with, as the page needs them."""
+
+    trials: int
+    eval_seeds: int
+    budget: float | None
+
+    @classmethod
+    def of(cls, data: dict) -> "_Recorded":
+        r = data["settings"]
+        return cls(r["trials"], r["eval_seeds"], r["budget"])
+
+
+def _runs(data: dict, part: str, name: str, s) -> list[dict]:
     return [r for t in range(s.trials) if (r := data[part].get(_key(part, name, t, s))) is not None]
 
 
@@ -185,7 +214,7 @@ def _time(runs: list[dict]) -> str:
     return cell + ("" if len(solved) == len(runs) else f"; {len(solved)}/{len(runs)} solved")
 
 
-def _with_calls(data: dict, task_of: dict[str, str], name: str, s: MiniGridBench) -> list[float] | None:
+def _with_calls(data: dict, task_of: dict[str, str], name: str, s) -> list[float] | None:
     """Per trial, the search seconds of ``name`` and of every step whose procedure its
     program calls, directly or not (``task_of``: procedure name to step); None when it
     calls none.  A trial where one of them is missing or unsolved is left out."""
@@ -208,55 +237,104 @@ def _with_calls(data: dict, task_of: dict[str, str], name: str, s: MiniGridBench
     return totals if calls else None
 
 
-def render(data: dict, files: dict, s: MiniGridBench) -> str:
+def _chain_cell(chain: list[float] | None) -> str:
+    if not chain:
+        return "-"
+    return _stat(chain, 1) + (f"; median {statistics.median(chain):.1f}" if len(chain) > 1 else "")
+
+
+def _solved_cell(runs: list[dict]) -> str:
+    if not runs:
+        return "-"
+    solved = sum(r["status"] == "solved" for r in runs)
+    return f"{statistics.fmean(r['eval_reward'] for r in runs):.3f} ({solved}/{len(runs)} solved)"
+
+
+def render(path: str, data: dict, page_dir: Path) -> str:
+    """The page: the paper's tasks against Fig. 21 and Table 8, what was run, then every step."""
+    rec, s = data["settings"], _Recorded.of(data)
+    steps = [n for n, _ in rec["steps"]]
+    task_of = {proc: n for n, proc in rec["steps"]}
+    default = rec["curriculum"] == CURRICULUM.relative_to(ROOT).as_posix()
+    paper_tasks = [n for n in steps if n in FIG20 or n in PAPER_TIME or n == steps[-1]]
     budget = "each task file's time_budget_s" if s.budget is None else f"{s.budget:g} s per task"
-    lines = [
-        "# MiniGrid benchmark (pbrlang bench minigrid)",
-        "",
-        f"Machine: {data.get('machine', '?')}. Date: {data.get('date', '?')}. Trials: {s.trials} (run seeds "
-        f"0..{s.trials - 1}); evaluation over seeds 0..{s.eval_seeds - 1}; budget: {budget}.",
-        "Reward: success (1.0 on reaching the goal, as the paper counts), mean (std) over trials; raw: MiniGrid's "
-        "own time-discounted reward. Time: search seconds of the solved trials, mean (std) and median; "
-        "with the steps it calls: the task's and those of the steps whose procedures its program calls, "
-        "directly or not.",
-        "",
-        "## With curriculum (Fig. 21, Table 8)",
-        "",
-        "| task | reward | raw reward | time (s) | with the steps it calls (s) | paper time (s) |",
-        "|---|---:|---:|---:|---:|---:|",
-    ]
-    task_of = {procedure_name(load_task(f)): n for n, f in files.items()}
-    for name in files:
+    title = ("MiniGrid: curriculum synthesis against Fig. 21 and Table 8" if default
+             else f"Curriculum synthesis: `{rec['curriculum']}`")
+    lines = [f"# {title}", "",
+             "| task | reward with curriculum | time with curriculum (s) | paper time (s) | reward without "
+             "curriculum | on larger rooms |", "|---|---:|---:|---:|---:|---:|"]
+    for name in paper_tasks:
         runs = _runs(data, "curriculum", name, s)
-        paper = f"{PAPER_TIME[name]:g}" if name in PAPER_TIME else "-"
         chain = _with_calls(data, task_of, name, s)
-        steps = "-" if not chain else _stat(chain, 1) + (f"; median {statistics.median(chain):.1f}"
-                                                          if len(chain) > 1 else "")
-        lines.append(f"| {name} | {_stat([r['eval_reward'] for r in runs])} | "
-                     f"{_stat([r.get('eval_raw_reward') for r in runs])} | {_time(runs)} | {steps} | {paper} |")
-    lines += ["", "## Without curriculum (full PBR, no library, same budget)", "",
-              "| task | reward | raw reward | time (s) |", "|---|---:|---:|---:|"]
-    for name in s.scratch_tasks:
-        runs = _runs(data, "scratch", name, s)
-        if runs:
-            lines.append(f"| {name} | {_stat([r['eval_reward'] for r in runs])} | "
-                         f"{_stat([r.get('eval_raw_reward') for r in runs])} | {_time(runs)} |")
+        larger = [v["reward"] for t in range(s.trials) if (v := data["larger"].get(_key("curriculum", name, t, s)))]
+        paper = f"{PAPER_TIME[name]:g}" if name in PAPER_TIME else "-"
+        lines.append(f"| {name} | {_solved_cell(runs)} | {_chain_cell(chain) if chain else _time(runs)} | {paper} | "
+                     f"{_solved_cell(_runs(data, 'scratch', name, s))} | "
+                     + (f"{min(larger):.3f}–{max(larger):.3f}" if larger else "-") + " |")
     changed = [f"{n}: " + ", ".join(f"{k} = {v}" for k, v in o.items())
-               for n, o in SCRATCH_OVERRIDES.items() if n in s.scratch_tasks]
-    if changed:
-        lines += ["", "Task-file keys changed for these runs: " + "; ".join(changed) + "."]
-    lines += ["", "## Curriculum programs on larger rooms", "", "| task | env args | reward per trial |",
-              "|---|---|---|"]
-    for name in files:
-        vals = [v for t in range(s.trials) if (v := data["larger"].get(_key("curriculum", name, t, s)))]
-        if vals:
-            args = ", ".join(f"{k}={v}" for k, v in vals[0]["env_args"].items())
-            lines.append(f"| {name} | {args} | " + ", ".join(f"{v['reward']:.3f}" for v in vals)
-                         + f" ({vals[0]['seeds']} seeds) |")
-    lines += ["", "## Programs (trial 0, with curriculum)", ""]
-    for name in files:
-        run = data["curriculum"].get(_key("curriculum", name, 0, s))
-        if run is not None:
-            proc = f"; lifted to `{procedure_name(load_task(files[name]))}`" if run["status"] == "solved" else ""
-            lines += [f"### {name} ({run['status']}{proc})", "", "```pbr", run["program"].rstrip(), "```", ""]
+               for n, o in rec.get("scratch_overrides", {}).items() if n in rec["scratch_tasks"]]
+    programs = Path(path).parent / "minigrid" / "trial0"
+    lines += [
+        "",
+        f"Reward: success (1.0 on reaching the goal, as the paper counts) over seeds 0..{s.eval_seeds - 1}, mean "
+        f"over {_trials(s.trials)} (run seeds 0..{s.trials - 1}). Time with curriculum: search seconds of the "
+        "solved trials, mean (std) and median, of the task and of every step whose procedure its program calls, "
+        "directly or not. Paper time: Table 8. Without curriculum: full PBR, no library, the same budget"
+        + (f" ({'; '.join(changed)})" if changed else "") + ". Larger rooms: the lowest and highest reward of "
+        "the trials' programs on the rooms of the last table.",
+        "",
+        "## How it was run",
+        "",
+        f"    pbrlang bench minigrid{'' if default else ' --curriculum ' + rec['curriculum']}"
+        f"{'' if tuple(rec['scratch_tasks']) == FIG20 else ' --tasks ' + ','.join(rec['scratch_tasks'])} "
+        f"--trials {s.trials} --eval-seeds {s.eval_seeds}"
+        f"{'' if s.budget is None else f' --budget {s.budget:g}'} --workers {rec['workers']} --out DIR",
+        "",
+        f"Budget: {budget}. Machine: {data.get('machine', '?')}. Date: {data.get('date', '?')}. Results, every "
+        f"program included: [`{path}`]({link(path, page_dir)})"
+        + (f"; trial 0's programs and library: [`{programs.as_posix()}/`]({link(str(programs), page_dir)})"
+           if programs.is_dir() else "")
+        + f". This page again from them: `pbrlang bench minigrid --from {path} --page PAGE`.",
+        "",
+        "## Every step of the curriculum",
+        "",
+        "| task | reward | raw reward | time (s) | with the steps it calls (s) |",
+        "|---|---:|---:|---:|---:|",
+    ]
+    for name in steps:
+        runs = _runs(data, "curriculum", name, s)
+        lines.append(f"| {name} | {_stat([r['eval_reward'] for r in runs])} | "
+                     f"{_stat([r.get('eval_raw_reward') for r in runs])} | {_time(runs)} | "
+                     f"{_chain_cell(_with_calls(data, task_of, name, s))} |")
+    lines += ["", "Raw reward: the domain's own reward (MiniGrid's is time-discounted); -: it has none.", ""]
+    scratch = [(n, runs) for n in rec["scratch_tasks"] if (runs := _runs(data, "scratch", n, s))]
+    if scratch:
+        lines += ["## Without curriculum", "", "| task | reward | raw reward | time (s) |", "|---|---:|---:|---:|"]
+        lines += [f"| {name} | {_stat([r['eval_reward'] for r in runs])} | "
+                  f"{_stat([r.get('eval_raw_reward') for r in runs])} | {_time(runs)} |" for name, runs in scratch]
+        lines.append("")
+    larger = [(n, vals) for n in steps
+              if (vals := [v for t in range(s.trials) if (v := data["larger"].get(_key("curriculum", n, t, s)))])]
+    if larger:
+        lines += ["## Curriculum programs on larger rooms", "", "| task | env args | reward per trial |", "|---|---|---|"]
+        lines += [f"| {name} | " + ", ".join(f"{k}={v}" for k, v in vals[0]["env_args"].items()) + " | "
+                  + ", ".join(f"{v['reward']:.3f}" for v in vals) + f" ({vals[0]['seeds']} seeds) |"
+                  for name, vals in larger]
+        lines.append("")
     return "\n".join(lines)
+
+
+def _trials(n: int) -> str:
+    return f"{n} trial" + ("s" if n > 1 else "")
+
+
+def page_from(paths: list[Path], page: Path) -> str:
+    """Make the page from one recorded results file (no search runs)."""
+    if len(paths) != 1:
+        raise ValueError("a minigrid page is made from one results file (one --from)")
+    data = recorded(paths[0], "minigrid", ("curriculum", "scratch", "larger"))
+    if "steps" not in data["settings"]:
+        raise ValueError(f"{paths[0]}: not the results of a pbrlang bench minigrid run")
+    text = render(str(paths[0]), data, page.parent)
+    write_atomic(page, text)
+    return text

@@ -509,12 +509,22 @@ def cmd_bench(a: argparse.Namespace) -> int:
 
     if a.trials < 1 or (a.eval_seeds is not None and a.eval_seeds < 1) or (a.budget is not None and a.budget <= 0):
         raise UsageError("--trials and --eval-seeds must be at least 1, and --budget positive")
+    if a.recorded:
+        given = [f"--{k.replace('_', '-')}" for k in ("tables", "methods", "tasks", "curriculum", "only_trials",
+                                                      "parts", "eval_seeds", "budget", "workers")
+                 if getattr(a, k) is not None]
+        if given:
+            raise UsageError(f"--from makes the page from recorded results alone; {', '.join(given)} "
+                             "would change nothing (only --page and --out go with it)")
+        return _bench_page(a)
     workers = a.workers if a.workers else default_workers()
     log = lambda line: err.print(line, markup=False)  # noqa: E731
     if a.suite == "minigrid":
         return _bench_minigrid(a, listed, workers, log)
     if a.curriculum is not None or a.only_trials is not None or a.parts is not None:
         raise UsageError("--curriculum, --only-trials and --parts go with the minigrid suite")
+    if a.suite == "interpreter":
+        return _bench_interpreter(a, listed)
     settings = bench.BenchSettings(
         tables=listed(a.tables, tuple(bench.TABLE_VARIANTS), "table") or tuple(bench.TABLE_VARIANTS),
         tasks=listed(a.tasks, bench.KAREL_TASKS, "task") or bench.KAREL_TASKS,
@@ -524,10 +534,43 @@ def cmd_bench(a: argparse.Namespace) -> int:
         budget=a.budget or 600.0,
         workers=workers,
         out=Path(a.out),
+        page=Path(a.page) if a.page else None,
     )
     bench.bench_karel(settings, log=log)
-    out.print((settings.out / "karel.md").read_text(), markup=False, end="")
-    err.print(f"wrote {settings.out / 'karel.md'} and {settings.out / 'karel.json'}", markup=False)
+    page = settings.page or settings.out / "karel.md"
+    out.print(page.read_text(), markup=False, end="")
+    err.print(f"wrote {page} and {settings.out / 'karel.json'}", markup=False)
+    return EXIT_OK
+
+
+def _bench_page(a: argparse.Namespace) -> int:
+    """``--from``: the page made again from recorded results; nothing runs."""
+    from pbrlang import bench, bench_interpreter, bench_minigrid
+
+    make_page = {"karel": bench.page_from, "minigrid": bench_minigrid.page_from,
+                 "interpreter": bench_interpreter.page_from}[a.suite]
+    page = Path(a.page or Path(a.out) / f"{a.suite}.md")
+    try:
+        text = make_page([Path(p) for p in a.recorded], page)
+    except ValueError as e:
+        raise UsageError(str(e)) from None
+    out.print(text, markup=False, end="")
+    err.print(f"wrote {page}", markup=False)
+    return EXIT_OK
+
+
+def _bench_interpreter(a: argparse.Namespace, listed) -> int:
+    from pbrlang import bench_interpreter as I
+
+    if a.tables is not None or a.methods is not None or a.budget is not None:
+        raise UsageError("--tables, --methods and --budget go with the karel suite")
+    tasks = listed(a.tasks, I.TASKS, "task") or I.TASKS
+    out_dir = Path(a.out)
+    page = Path(a.page) if a.page else out_dir / "interpreter.md"
+    I.bench_interpreter(tasks, a.eval_seeds or 1000, a.trials, out_dir / "interpreter.json", page,
+                        log=lambda line: err.print(line, markup=False))
+    out.print(page.read_text(), markup=False, end="")
+    err.print(f"wrote {page} and {out_dir / 'interpreter.json'}", markup=False)
     return EXIT_OK
 
 
@@ -554,10 +597,12 @@ def _bench_minigrid(a: argparse.Namespace, listed, workers: int, log) -> int:
         curriculum=curriculum,
         run_trials=trials,
         parts=listed(a.parts, M.PARTS, "part") or M.PARTS,
+        page=Path(a.page) if a.page else None,
     )
     M.bench_minigrid(settings, log=log)
-    out.print((settings.out / "minigrid.md").read_text(), markup=False, end="")
-    err.print(f"wrote {settings.out / 'minigrid.md'} and {settings.out / 'minigrid.json'}", markup=False)
+    page = settings.page or settings.out / "minigrid.md"
+    out.print(page.read_text(), markup=False, end="")
+    err.print(f"wrote {page} and {settings.out / 'minigrid.json'}", markup=False)
     return EXIT_OK
 
 
@@ -646,23 +691,30 @@ def build_parser() -> argparse.ArgumentParser:
                    help="library directory whose procedures the task is offered (a curriculum step on its own)")
     y.set_defaults(func=cmd_synth)
 
-    b = sub.add_parser("bench", help="regenerate the paper's tables (Karel: 1, 2, 4, 5, 6, 7; MiniGrid: Fig. 21, Table 8)")
-    b.add_argument("suite", choices=["karel", "minigrid"], help="benchmark suite")
+    b = sub.add_parser("bench", help="regenerate the paper's tables (Karel: 1, 2, 4, 5, 6, 7; MiniGrid: Fig. 21, "
+                       "Table 8) or the interpreter's speed, and their page")
+    b.add_argument("suite", choices=["karel", "minigrid", "interpreter"], help="benchmark suite")
     b.add_argument("--tables", metavar="T,..", help="karel: tables to make (default all: 1,2,4,5,6,7)")
     b.add_argument("--methods", metavar="M,..", help="karel: only these methods (pbr, prog, enums, enumr, sket+enumr, enums+prog)")
-    b.add_argument("--tasks", metavar="T,..", help="karel: only these tasks (default: the 6 LEAPS tasks and doorkey); "
+    b.add_argument("--tasks", metavar="T,..", help="karel, interpreter: only these tasks (default: the 6 LEAPS tasks and doorkey); "
                    "minigrid: the tasks also run without the curriculum (default: the six of Fig. 20)")
     b.add_argument("--curriculum", metavar="FILE", help="minigrid: the curriculum (default tasks/minigrid/curriculum.toml)")
-    b.add_argument("--trials", type=int, default=5, metavar="K", help="runs per cell, run seeds 0..K-1 (default 5)")
+    b.add_argument("--trials", type=int, default=5, metavar="K", help="runs per cell, run seeds 0..K-1 (default 5; "
+                   "interpreter: timed runs per task, the median is kept)")
     b.add_argument("--only-trials", metavar="K,..", help="minigrid: run only these trials of 0..K-1 (the tables "
                    "still cover every trial the results hold)")
     b.add_argument("--parts", metavar="P,..", help="minigrid: run only these parts: curriculum, scratch, larger "
                    "(default all; the tables still show what the others hold)")
-    b.add_argument("--eval-seeds", type=int, metavar="N", help="evaluation seeds (default: karel 1000, minigrid 5000)")
+    b.add_argument("--eval-seeds", type=int, metavar="N",
+                   help="evaluation seeds (default: karel 1000, minigrid 5000; interpreter: episodes per task, 1000)")
     b.add_argument("--budget", type=float, metavar="S",
                    help="time budget per run in seconds (default: karel 600, minigrid each task file's)")
     b.add_argument("--workers", type=int, metavar="N", help="worker processes per run (default: the machine's cores)")
     b.add_argument("--out", default="out/bench", metavar="DIR", help="where <suite>.json and <suite>.md go (default out/bench)")
+    b.add_argument("--page", metavar="FILE", help="write the Markdown page here instead of <out>/<suite>.md")
+    b.add_argument("--from", dest="recorded", action="append", metavar="JSON",
+                   help="make the page from these recorded results instead of running (repeatable; karel: a "
+                        "cell comes from the last file that has it)")
     b.set_defaults(func=cmd_bench)
 
     e = sub.add_parser("envs", help="list domains, or print one's signature")
