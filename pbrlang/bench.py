@@ -385,12 +385,10 @@ def _tables(sources: list[Source], tables: list[str], tasks: list[str], present:
     return lines + paper + [""]
 
 
-def page_from(paths: list[Path], page: Path) -> str:
-    """Make the page from recorded results alone (no search runs)."""
+def page_from(paths: list[Path], page_dir: Path) -> str:
+    """The page made from recorded results alone (no search runs), for ``page_dir``."""
     sources = [(str(p), recorded(p, "karel", ("runs", "large"))) for p in paths]
     for path, data in sources:
         if not {"tables", "tasks", "trials", "budget"} <= data["settings"].keys():
             raise ValueError(f"{path}: not the results of a pbrlang bench karel run")
-    text = render(sources, page.parent)
-    write_atomic(page, text)
-    return text
+    return render(sources, page_dir)

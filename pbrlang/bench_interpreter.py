@@ -124,11 +124,9 @@ def render(path: str, data: dict, page_dir: Path) -> str:
     return "\n".join(lines)
 
 
-def page_from(paths: list[Path], page: Path) -> str:
-    """Make the page from one recorded results file (no timing runs)."""
+def page_from(paths: list[Path], page_dir: Path) -> str:
+    """The page made from one recorded results file (no timing runs), for ``page_dir``."""
     if len(paths) != 1:
         raise ValueError("the interpreter page is made from one results file (one --from)")
     data = recorded(paths[0], "interpreter", ("rows",))
-    text = render(str(paths[0]), data, page.parent)
-    write_atomic(page, text)
-    return text
+    return render(str(paths[0]), data, page_dir)

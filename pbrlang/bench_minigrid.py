@@ -328,13 +328,11 @@ def _trials(n: int) -> str:
     return f"{n} trial" + ("s" if n > 1 else "")
 
 
-def page_from(paths: list[Path], page: Path) -> str:
-    """Make the page from one recorded results file (no search runs)."""
+def page_from(paths: list[Path], page_dir: Path) -> str:
+    """The page made from one recorded results file (no search runs), for ``page_dir``."""
     if len(paths) != 1:
         raise ValueError("a minigrid page is made from one results file (one --from)")
     data = recorded(paths[0], "minigrid", ("curriculum", "scratch", "larger"))
     if "steps" not in data["settings"]:
         raise ValueError(f"{paths[0]}: not the results of a pbrlang bench minigrid run")
-    text = render(str(paths[0]), data, page.parent)
-    write_atomic(page, text)
-    return text
+    return render(str(paths[0]), data, page_dir)

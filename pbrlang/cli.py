@@ -551,9 +551,10 @@ def _bench_page(a: argparse.Namespace) -> int:
                  "interpreter": bench_interpreter.page_from}[a.suite]
     page = Path(a.page or Path(a.out) / f"{a.suite}.md")
     try:
-        text = make_page([Path(p) for p in a.recorded], page)
+        text = make_page([Path(p) for p in a.recorded], page.parent)
     except ValueError as e:
         raise UsageError(str(e)) from None
+    write_atomic(page, text)
     out.print(text, markup=False, end="")
     err.print(f"wrote {page}", markup=False)
     return EXIT_OK

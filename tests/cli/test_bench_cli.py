@@ -17,6 +17,9 @@ def test_bench_karel_small_and_resumable(tmp_path):
     assert {r["variant"] for r in runs.values()} == {"Sket+EnumR", "Sket+PBR_Prog", "PBR"}
     assert all(r["eval_reward"] == 1.0 for r in runs.values() if r["variant"] != "Sket+EnumR")
     assert list(data["large"].values())[0]["reward"] == 1.0
+    assert data["settings"]["tables"] == ["4", "6"] and data["settings"]["budget"] == 20
+    page = pbr("bench", "karel", "--from", tmp_path / "karel.json", "--page", tmp_path / "again.md")
+    assert page.returncode == 0 and (tmp_path / "again.md").read_text() == md  # the page from the results alone
     again = pbr(*args)  # every run is already there: nothing is redone
     assert again.returncode == 0 and json.loads((tmp_path / "karel.json").read_text())["runs"] == runs
     assert "trial 0" not in again.stderr

@@ -45,11 +45,18 @@ def test_bench_minigrid_small_and_resumable(tmp_path):
     larger = {v["task"]: v for v in data["larger"].values()}
     assert larger["find"]["env_args"] == {"size": 10} and 0.0 <= larger["find"]["reward"] <= 1.0
     md = (res / "minigrid.md").read_text()
-    assert "## With curriculum" in md and "| find-again | 1.000 |" in md and "## Without curriculum" in md
-    table = md.split("## With curriculum")[1].split("## Without")[0]
-    rows = {line.split(" | ")[0][2:]: line.split(" | ") for line in table.splitlines() if line.startswith("| find")}
+    assert md.startswith("# Curriculum synthesis: ") and md.splitlines()[2].startswith("| task | reward with")
+    assert "## Every step of the curriculum" in md and "| find-again | 1.000 |" in md and "## Without curriculum" in md
+    table = md.split("## Every step of the curriculum")[1].split("## Without")[0]
+    rows = {line.split(" | ")[0][2:]: line.rstrip(" |").split(" | ") for line in table.splitlines()
+            if line.startswith("| find")}
     both = cur["find"]["search_time_s"] + cur["find-again"]["search_time_s"]  # find-again calls find
     assert rows["find-again"][4] == f"{both:.1f}" and rows["find"][4] == "-"
+    headline = md.split("\n\n")[1]  # the last step is the task the curriculum is for
+    assert f"| find-again | 1.000 (1/1 solved) | {both:.1f} | - |" in headline
+    assert data["settings"]["steps"] == [["find", "find"], ["find-again", "find_again"]]
+    page = pbr("bench", "minigrid", "--from", res / "minigrid.json", "--page", res / "again.md")
+    assert page.returncode == 0 and (res / "again.md").read_text() == md  # the page from the results alone
     again = pbr(*args)  # everything is there: nothing is redone
     assert again.returncode == 0 and "curriculum trial 0" not in again.stderr
     assert json.loads((res / "minigrid.json").read_text())["curriculum"] == data["curriculum"]

@@ -350,12 +350,12 @@ def test_the_open_subgoal_ends_on_opening_a_closed_door():
 
 
 def test_the_multiroom_programs_in_the_docs_still_solve_it():
-    """docs/benchmarks/minigrid.md cites them: hand-written ones, and the synthesized ones
+    """results/README.md lists them: hand-written ones, and the synthesized ones
     with 15 training seeds (each directory is its own library)."""
     import json
     from pathlib import Path
 
-    docs = Path(__file__).parents[2] / "docs" / "benchmarks"
+    docs = Path(__file__).parents[2] / "results"
     for prog, env in (("minigrid-hand/multiroom_door.pbr", "minigrid-multiroom-door"),
                       ("minigrid-hand/multiroom.pbr", "minigrid-multiroom"),
                       ("minigrid-seeds15/multiroom.pbr", "minigrid-multiroom"),
@@ -364,7 +364,7 @@ def test_the_multiroom_programs_in_the_docs_still_solve_it():
         r = pbr("run", docs / prog, "--env", env, "--seeds", "100", "--json", "--no-episodes")
         assert r.returncode == 0, r.stderr
         assert json.loads(r.stdout)["mean_reward"] == 1.0
-    trial = docs / "minigrid-run" / "minigrid" / "trial0"  # the bench's LockedRoom, on its library
+    trial = docs / "minigrid" / "minigrid" / "trial0"  # the bench's LockedRoom, on its library
     r = pbr("run", trial / "lockedroom.pbr", "--env", "minigrid-lockedroom", "--lib", trial / "lib",
             "--seeds", "100", "--json", "--no-episodes")
     assert r.returncode == 0, r.stderr

@@ -151,12 +151,12 @@ def test_shipped_karel_doorkey_curriculum_loads():
 
 
 def test_recorded_karel_doorkey_curriculum_solves_doorkey():
-    """docs/benchmarks/karel-doorkey-curriculum (pbrlang bench minigrid --curriculum ...): in every
+    """results/karel-doorkey-curriculum (pbrlang bench minigrid --curriculum ...): in every
     recorded trial, each solved step's program, linked against that trial's library, gets the
     reward recorded for it over seeds 0..999 (the key step 0.5, DoorKey 1.0)."""
     from pathlib import Path
 
-    rec = Path(__file__).parents[2] / "docs" / "benchmarks" / "karel-doorkey-curriculum"
+    rec = Path(__file__).parents[2] / "results" / "karel-doorkey-curriculum"
     runs = json.loads((rec / "minigrid.json").read_text())["curriculum"]
     solved = [(k, r) for k, r in runs.items() if r["status"] == "solved"]
     assert {r["task"] for _, r in solved} == {"doorkey-key", "doorkey"}
