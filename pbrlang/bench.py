@@ -43,6 +43,13 @@ LARGE_TASKS = ("stairclimber", "fourcorners", "topoff", "maze", "harvester")
 """Tasks with a size setting (Table 4 evaluates their PBR programs at 100x100)."""
 LAMBDAS = ("0.02", "0.04", "0.1", "0.2", "cost")
 
+PAPER_REWARD = {  # Table 1 (mean reward over 1000 seeds)
+    "EnumS": (0.00, 1.00, 1.00, 1.00, 0.02, 0.56),
+    "EnumR": (0.80, 1.00, 1.00, 1.00, 0.02, 0.56),
+    "PBR_Sket+EnumR": (0.00, 1.00, 0.40, 0.00, 0.00, 0.36),
+    "EnumS+PBR_Prog": (1.00,) * 6,
+    "PBR": (1.00,) * 6,
+}
 PAPER_TIME = {  # Tables 2, 6 and 7 (seconds; None: >2hrs)
     "EnumS": (None, 1170.82, 1609.06, 3611.09, None, None),
     "EnumR": (None, 1187.31, 184.21, 2980.31, None, None),
@@ -324,7 +331,10 @@ def render(sources: list[Source], page_dir: Path) -> str:
         "synthesis run with its own run seed, so its own training worlds, in a fresh process). Time: search seconds "
         "until the program is found, median over trials; `>Bs`: not every trial reached 1.0 within B seconds. "
         "Paper: its Tables 2 and 6 (2-hour budget)."
-        + (" 100×100: the lowest reward of a trial's program on 100×100 worlds (Table 4)." if large else ""),
+        + (" 100×100: the lowest reward of a trial's program on 100×100 worlds (Table 4)." if large else "")
+        + (" DoorKey is not among the paper's tables; with a curriculum (the key first) PBR solves it: "
+           "`pbrlang bench minigrid --curriculum tasks/karel/doorkey-curriculum/curriculum.toml`."
+           if "doorkey" in tasks else ""),
         "",
         "## How it was run",
         "",
@@ -378,10 +388,18 @@ def _tables(sources: list[Source], tables: list[str], tasks: list[str], present:
         table("Table 6: time in seconds, ground-truth sketch given", ABLATION + (MAIN[-1],), timing)
     if "7" in tables:
         table("Table 7: PBR's time in seconds by lambda", LAMBDA, timing)
-    paper = ["## The paper's times (seconds; >2h: not found in 2 hours)", "",
-             "| method | " + " | ".join(KAREL_TASKS[:6]) + " |", "|---|" + "---:|" * 6]
+    labels = {v.label for v in present}
+    paper = []
+    if "1" in tables:
+        paper += ["## The paper's Table 1: mean reward", "", "| method | " + " | ".join(KAREL_TASKS[:6]) + " |",
+                  "|---|" + "---:|" * 6]
+        paper += [f"| {label} | " + " | ".join(f"{x:.2f}" for x in rs) + " |"
+                  for label, rs in PAPER_REWARD.items() if label in labels]
+        paper.append("")
+    paper += ["## The paper's times (seconds; >2h: not found in 2 hours)", "",
+              "| method | " + " | ".join(KAREL_TASKS[:6]) + " |", "|---|" + "---:|" * 6]
     paper += [f"| {label} | " + " | ".join(">2h" if x is None else f"{x:g}" for x in ts) + " |"
-              for label, ts in PAPER_TIME.items() if any(v.label == label for v in present)]
+              for label, ts in PAPER_TIME.items() if label in labels]
     return lines + paper + [""]
 
 
