@@ -330,7 +330,8 @@ def render(sources: list[Source], page_dir: Path) -> str:
         "Reward: the synthesized program's mean reward over the evaluation seeds, mean over trials (a trial is one "
         "synthesis run with its own run seed, so its own training worlds, in a fresh process). Time: search seconds "
         "until the program is found, median over trials; `>Bs`: not every trial reached 1.0 within B seconds. "
-        "Paper: its Tables 2 and 6 (2-hour budget)."
+        "Paper: its Tables 2 and 6 (2-hour budget). The methods are the paper's (§5.1); how each runs here: "
+        f"[synthesis]({link(str(ROOT / 'docs' / 'synthesis.md'), page_dir)})."
         + (" 100×100: the lowest reward of a trial's program on 100×100 worlds (Table 4)." if large else "")
         + (" DoorKey is not among the paper's tables; with a curriculum (the key first) PBR solves it: "
            "`pbrlang bench minigrid --curriculum tasks/karel/doorkey-curriculum/curriculum.toml`."

@@ -281,7 +281,9 @@ def render(path: str, data: dict, page_dir: Path) -> str:
         "solved trials, mean (std) and median, of the task and of every step whose procedure its program calls, "
         "directly or not. Paper time: Table 8. Without curriculum: full PBR, no library, the same budget"
         + (f" ({'; '.join(changed)})" if changed else "") + ". Larger rooms: the lowest and highest reward of "
-        "the trials' programs on the rooms of the last table.",
+        "the trials' programs on the rooms of the last table."
+        + (f" The steps and why they are cut so: [MiniGrid domains]"
+           f"({link(str(ROOT / 'docs' / 'domains' / 'minigrid.md'), page_dir)})." if default else ""),
         "",
         "## How it was run",
         "",
