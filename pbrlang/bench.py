@@ -342,7 +342,8 @@ def render(sources: list[Source], page_dir: Path) -> str:
     ]
     for (path, data), s in zip(sources, settings):
         lines += [f"- `{s.command()}` → [`{path}`]({link(path, page_dir)}): {data.get('machine', '?')}, "
-                  f"{data.get('date', '?')}; {s.trials} trial{'s' if s.trials > 1 else ''}, evaluation seeds 0..{s.eval_seeds - 1}."]
+                  f"{data.get('date', '?')}; {s.trials} trial{'s' if s.trials > 1 else ''}, evaluation seeds 0..{s.eval_seeds - 1}."
+                  + (f" {data['settings']['note']}" if data["settings"].get("note") else "")]
     lines += ["", "A cell comes from the last of these files that has it. Make this page again from them with "
               "`pbrlang bench karel " + " ".join(f"--from {p}" for p, _ in sources) + " --page PAGE`.", ""]
     lines += _tables(sources, tables, tasks, present)

@@ -296,7 +296,8 @@ def render(path: str, data: dict, page_dir: Path) -> str:
         f"program included: [`{path}`]({link(path, page_dir)})"
         + (f"; trial 0's programs and library: [`{programs.as_posix()}/`]({link(str(programs), page_dir)})"
            if programs.is_dir() else "")
-        + f". This page again from them: `pbrlang bench minigrid --from {path} --page PAGE`.",
+        + f". This page again from them: `pbrlang bench minigrid --from {path} --page PAGE`."
+        + (f" Note: {rec['note']}" if rec.get("note") else ""),
         "",
         "## Every step of the curriculum",
         "",
