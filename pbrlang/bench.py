@@ -17,6 +17,7 @@ PBR_Sket+EnumR and EnumS+PBR_Prog), 4 (PBR's programs at 100x100), 5 and 6
 
 from __future__ import annotations
 
+import contextlib
 import datetime
 import json
 import multiprocessing as mp
@@ -409,6 +410,17 @@ def page_from(paths: list[Path], page_dir: Path) -> str:
     """The page made from recorded results alone (no search runs), for ``page_dir``."""
     sources = [(str(p), recorded(p, "karel", ("runs", "large"))) for p in paths]
     for path, data in sources:
-        if not {"tables", "tasks", "trials", "budget"} <= data["settings"].keys():
+        if not set(BenchSettings.__dataclass_fields__) - {"out", "page"} <= data["settings"].keys():
             raise ValueError(f"{path}: not the results of a pbrlang bench karel run")
-    return render(sources, page_dir)
+    with malformed(paths):
+        return render(sources, page_dir)
+
+
+@contextlib.contextmanager
+def malformed(paths: list[Path]):
+    """Turn a record the page cannot read into an error that names the files."""
+    try:
+        yield
+    except (KeyError, TypeError, AttributeError, IndexError, ValueError) as e:
+        names = ", ".join(str(p) for p in paths)
+        raise ValueError(f"{names}: malformed results ({type(e).__name__}: {e})") from None

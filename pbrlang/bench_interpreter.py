@@ -23,7 +23,7 @@ import time
 from pathlib import Path
 from typing import Callable
 
-from pbrlang.bench import ROOT, link, recorded
+from pbrlang.bench import ROOT, link, malformed, recorded
 from pbrlang.domains.base import make
 from pbrlang.fileio import write_atomic
 from pbrlang.lang.loader import load
@@ -115,10 +115,12 @@ def render(path: str, data: dict, page_dir: Path) -> str:
         "",
         "## How it was run",
         "",
-        f"    pbrlang bench interpreter --eval-seeds {n} --trials {s['repeats']} --out DIR",
+        f"    pbrlang bench interpreter{'' if tuple(s['tasks']) == TASKS else ' --tasks ' + ','.join(s['tasks'])} "
+        f"--eval-seeds {n} --trials {s['repeats']} --out DIR",
         "",
-        f"Machine: {data.get('machine', '?')}. Date: {data.get('date', '?')}. Results: [`{path}`]({link(path, page_dir)}); this page again "
-        f"from them: `pbrlang bench interpreter --from {path} --page PAGE`.",
+        f"Machine: {data.get('machine', '?')}. Date: {data.get('date', '?')}. Results: "
+        f"[`{path}`]({link(path, page_dir)}); this page again from them: "
+        f"`pbrlang bench interpreter --from {path} --page PAGE`.",
         "",
     ]
     return "\n".join(lines)
@@ -129,4 +131,5 @@ def page_from(paths: list[Path], page_dir: Path) -> str:
     if len(paths) != 1:
         raise ValueError("the interpreter page is made from one results file (one --from)")
     data = recorded(paths[0], "interpreter", ("rows",))
-    return render(str(paths[0]), data, page_dir)
+    with malformed(paths):
+        return render(str(paths[0]), data, page_dir)

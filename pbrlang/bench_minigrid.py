@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-from pbrlang.bench import ROOT, _isolated, _load, link, recorded, save
+from pbrlang.bench import ROOT, _isolated, _load, link, malformed, recorded, save
 from pbrlang.domains.base import make
 from pbrlang.fileio import write_atomic
 from pbrlang.lang.parser import parse
@@ -336,6 +336,7 @@ def page_from(paths: list[Path], page_dir: Path) -> str:
     if len(paths) != 1:
         raise ValueError("a minigrid page is made from one results file (one --from)")
     data = recorded(paths[0], "minigrid", ("curriculum", "scratch", "larger"))
-    if "steps" not in data["settings"]:
+    if not {"curriculum", "steps", "scratch_tasks", "trials", "eval_seeds", "budget", "workers"} <= data["settings"].keys():
         raise ValueError(f"{paths[0]}: not the results of a pbrlang bench minigrid run")
-    return render(str(paths[0]), data, page_dir)
+    with malformed(paths):
+        return render(str(paths[0]), data, page_dir)

@@ -1,6 +1,7 @@
 """The pages in docs/benchmarks/ are what `pbrlang bench --from` makes of the committed results,
 each opens with its table and stays short; docs/ stays small."""
 
+import json
 import re
 import shlex
 from pathlib import Path
@@ -64,6 +65,14 @@ def test_bad_recorded_results(tmp_path):
     assert_clean_error(pbr("bench", "minigrid", "--from", karel), "not the results of a pbrlang bench minigrid run")
     assert_clean_error(pbr("bench", "interpreter", "--from", karel), "not the results of a pbrlang bench interp")
     assert_clean_error(pbr("bench", "karel", "--from", karel, "--tables", "1"), "--tables would change nothing")
+    data = json.loads(karel.read_text())
+    del data["settings"]["workers"]
+    bad.write_text(json.dumps(data))
+    assert_clean_error(pbr("bench", "karel", "--from", bad), "not the results of a pbrlang bench karel run")
+    data = json.loads((ROOT / "results" / "minigrid" / "minigrid.json").read_text())
+    next(iter(data["curriculum"].values())).pop("status")
+    bad.write_text(json.dumps(data))
+    assert_clean_error(pbr("bench", "minigrid", "--from", bad), "bad.json: malformed results (KeyError")
 
 
 def test_bench_interpreter_writes_results_and_its_page(tmp_path):
