@@ -11,7 +11,7 @@ from collections import deque
 import pytest
 
 from pbrlang.domains.base import BadEnvArg, Domain, make, registered, spec
-from pbrlang.domains.karel.tasks import TASKS, KarelTask
+from pbrlang.domains.karel.tasks import MAX_SIDE, TASKS, KarelTask
 from pbrlang.domains.karel.world import BLOCKED_MOVES, DIRECTIONS, KarelWorld
 
 KAREL_IDS = sorted(s.id for s in registered() if s.id.startswith("karel-"))
@@ -115,6 +115,25 @@ def test_unknown_env_arg_names_the_allowed_ones():
 def test_bad_env_args(tid, args, fragment):
     with pytest.raises(BadEnvArg, match=fragment):
         make(tid, **args)
+
+
+@pytest.mark.parametrize("tid", RESIZABLE)
+@pytest.mark.parametrize("arg", ["size", "height", "width"])
+@pytest.mark.parametrize("value", [100_000, 10**30, 1e300, "100000"])
+def test_grid_sides_are_bounded(tid, arg, value):
+    # A 100000x100000 grid once raised MemoryError while the world was built.
+    with pytest.raises(BadEnvArg, match=rf"env arg {arg} must be <= {MAX_SIDE} \(allowed: \d+\.\.{MAX_SIDE}\)"):
+        make(tid, **{arg: value})
+
+
+def test_the_largest_grid_is_made_and_pictured_within_bounds():
+    dom = make("karel-fourcorners", size=MAX_SIDE)
+    w = dom.reset(0)
+    assert (w.height, w.width) == (MAX_SIDE, MAX_SIDE)
+    assert max(dom.render_rgb(w).shape[:2]) <= KarelTask.PICTURE_SIDE
+    assert dom.render_rgb(w, cell=1).shape[:2] == (MAX_SIDE, MAX_SIDE)
+    small = make("karel-fourcorners", size=100)
+    assert small.render_rgb(small.reset(0)).shape[:2] == (1600, 1600)  # 16-pixel cells up to 128 a side
 
 
 def test_env_args_parsed_from_strings_and_floats():

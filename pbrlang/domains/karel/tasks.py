@@ -288,7 +288,12 @@ class DoorKeyWorld(KarelWorld):
 # =============================================================================
 
 
-def _int_arg(name: str, lo: int = 1) -> Callable[[Any], int]:
+MAX_SIDE = 1000
+"""The largest grid side: a 1000x1000 world is 1 MB a buffer and resets in seconds
+(Maze); far larger grids would exhaust memory before the first step."""
+
+
+def _int_arg(name: str, lo: int = 1, hi: int | None = None) -> Callable[[Any], int]:
     def parse(v: Any) -> int:
         if isinstance(v, bool):
             raise BadEnvArg(f"env arg {name} must be an integer, got {v!r}")
@@ -303,6 +308,8 @@ def _int_arg(name: str, lo: int = 1) -> Callable[[Any], int]:
             raise BadEnvArg(f"env arg {name} must be an integer, got {v!r}")
         if v < lo:
             raise BadEnvArg(f"env arg {name} must be >= {lo}, got {v}")
+        if hi is not None and v > hi:
+            raise BadEnvArg(f"env arg {name} must be <= {hi} (allowed: {lo}..{hi}), got {v}")
         return v
 
     return parse
@@ -381,10 +388,10 @@ class KarelTask(Domain):
         self._cache_limit = max(16, min(4096, self.CACHE_CELLS // (h * w)))
 
     def _parse_size(self, env_args: dict[str, Any]) -> tuple[int, int]:
-        lo = self.min_size
-        size = _int_arg("size", lo)(env_args["size"]) if env_args.get("size") is not None else None
-        h = _int_arg("height", lo)(env_args["height"]) if env_args.get("height") is not None else None
-        w = _int_arg("width", lo)(env_args["width"]) if env_args.get("width") is not None else None
+        lo, hi = self.min_size, MAX_SIDE
+        size = _int_arg("size", lo, hi)(env_args["size"]) if env_args.get("size") is not None else None
+        h = _int_arg("height", lo, hi)(env_args["height"]) if env_args.get("height") is not None else None
+        w = _int_arg("width", lo, hi)(env_args["width"]) if env_args.get("width") is not None else None
         if size is not None:
             if (h is not None and h != size) or (w is not None and w != size):
                 raise BadEnvArg(f"env arg size={size} contradicts height={h} / width={w}")
@@ -447,9 +454,15 @@ class KarelTask(Domain):
 
         return render_text(world)
 
-    def render_rgb(self, world: KarelWorld, cell: int = 16) -> Any:
+    PICTURE_SIDE: ClassVar[int] = 2048
+    """The default picture's longest side in pixels: 16-pixel cells up to 128 cells a
+    side, smaller cells beyond, so one frame of a large grid stays a few MB."""
+
+    def render_rgb(self, world: KarelWorld, cell: int | None = None) -> Any:
         from pbrlang.domains.karel.render import render_rgb
 
+        if cell is None:
+            cell = max(1, min(16, self.PICTURE_SIDE // max(world.height, world.width)))
         return render_rgb(world, cell=cell)
 
     def describe(self) -> str:
