@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import math
 import os
 import sys
 import time
@@ -41,22 +42,32 @@ def parse_env_args(pairs: list[str]) -> dict[str, Any]:
     args: dict[str, Any] = {}
     for pair in pairs:
         key, sep, raw = pair.partition("=")
+        key = key.strip()
         if not sep or not key:
             raise UsageError(f"--env-arg expects key=value, got {pair!r}")
-        args[key.strip()] = _literal(raw.strip())
+        if key in args:
+            raise UsageError(f"--env-arg {key} is given twice")
+        args[key] = _literal(key, raw.strip())
     return args
 
 
-def _literal(raw: str) -> Any:
+def _literal(key: str, raw: str) -> Any:
+    """An env-arg value: a bool, an int, a float, else the text itself."""
     low = raw.lower()
     if low in ("true", "false"):
         return low == "true"
-    for conv in (int, float):
-        try:
-            return conv(raw)
-        except ValueError:
-            pass
-    return raw
+    try:
+        return int(raw)
+    except ValueError:
+        if raw.lstrip("+-").isdigit():  # over Python's limit on digits
+            raise UsageError(f"--env-arg {key}: the integer has {len(raw)} digits, too many") from None
+    try:
+        x = float(raw)
+    except ValueError:
+        return raw
+    if math.isinf(x) and "inf" not in low:
+        raise UsageError(f"--env-arg {key}={raw[:20]}{'...' * (len(raw) > 20)}: the number is out of range")
+    return x
 
 
 def make_domain(env_id: str, env_args: dict[str, Any]):
@@ -136,101 +147,173 @@ def _pbr_files(paths: list[str]) -> Iterator[Path]:
 # ----- commands -------------------------------------------------------------------
 
 
+MAX_RUN_SEEDS = 1_000_000
+"""Most seeds one ``run`` evaluates: about 0.4 GB of per-episode results; split
+larger evaluations with ``--first-seed``."""
+
+
 def cmd_run(a: argparse.Namespace) -> int:
     from pbrlang.runtime.evaluate import SerialEvaluator
     from pbrlang.runtime.outcome import Budget
 
-    domain = make_domain(a.env, parse_env_args(a.env_arg))
+    seeds = _run_seeds(a)
+    for flag, value in (("--horizon", a.horizon), ("--fuel", a.fuel)):
+        if value is not None and value < 1:
+            raise UsageError(f"{flag} must be at least 1, got {value}")
+    render = Path(a.render) if a.render else None
+    if render is not None:
+        _check_render_target(render)
+    env_args = parse_env_args(a.env_arg)
+    domain = make_domain(a.env, env_args)
     loaded = load_checked(a.program, domain, a.lib)
     program = loaded.linked()
     budget = Budget(horizon=a.horizon, fuel=a.fuel)
-    seeds = [a.seed] if a.seed is not None else list(range(a.first_seed, a.first_seed + a.seeds))
-    if not seeds:
-        raise UsageError("--seeds must be at least 1")
 
-    traced = None
-    if a.trace or a.render:
-        traced = _traced_episode(program, domain, seeds[0], budget, a)
+    traced = _traced_episode(program, domain, seeds[0], budget, render is not None) if a.trace or render else None
 
-    bar = LazyProgress(len(seeds), f"evaluating on {len(seeds)} seeds", enabled=not a.json)
+    bar = LazyProgress(len(seeds), f"evaluating on {len(seeds):,} seeds")
     try:
         ev = SerialEvaluator().evaluate(program, domain, seeds, budget, progress=bar.advance)
     finally:
         bar.close()
     elapsed = time.perf_counter() - bar.start
-    summary = ev.summary()
     record = {
         "program": a.program,
         "env": a.env,
-        "env_args": parse_env_args(a.env_arg),
+        "env_args": env_args,
         "seeds": [seeds[0], seeds[-1]],
-        **summary,
+        **ev.summary(),
         "wall_time_s": round(elapsed, 4),
-        "per_episode": [
-            {"seed": e.seed, "reward": e.reward, "steps": e.steps, "status": e.status.value, "success": e.success,
-             **e.extras}
-            for e in ev.episodes
-        ],
     }
     if a.json:
-        if a.no_episodes:
-            del record["per_episode"]
-        print(json.dumps(record))
-        return EXIT_OK
-    if traced is not None and a.trace:
-        _print_trace(traced, domain)
-    _print_summary(a, ev, elapsed, domain)
+        _print_json(record, None if a.no_episodes else ev.episodes)
+    else:
+        if traced is not None and a.trace:
+            _print_trace(traced)
+        _print_summary(a, ev, elapsed, domain)
+    if render is not None:
+        _write_render(render, traced.frames, a.json)
     return EXIT_OK
 
 
-def _traced_episode(program, domain, seed, budget, a):
+def _run_seeds(a: argparse.Namespace) -> range:
+    """The seeds ``run`` evaluates, as a range: never a list, whatever its length."""
+    first, n = (a.seed, 1) if a.seed is not None else (a.first_seed, a.seeds)
+    if n < 1:
+        raise UsageError("--seeds must be at least 1")
+    if n > MAX_RUN_SEEDS:
+        raise UsageError(
+            f"--seeds {n}: one run evaluates at most {MAX_RUN_SEEDS:,} seeds; "
+            "split them into runs with --first-seed"
+        )
+    if first < 0:
+        raise UsageError(f"seeds are non-negative integers, got {first}")
+    return range(first, first + n)
+
+
+def _print_json(record: dict, episodes) -> None:
+    """``record`` as one JSON object, its per-episode list (if any) written entry by entry."""
+    text = json.dumps(record)
+    if episodes is None:
+        print(text)
+        return
+    write = sys.stdout.write
+    write(text[:-1] + ', "per_episode": [')
+    for i, e in enumerate(episodes):
+        entry = {"seed": e.seed, "reward": e.reward, "steps": e.steps, "status": e.status.value,
+                 "success": e.success, **e.extras}
+        write((", " if i else "") + json.dumps(entry))
+    write("]}\n")
+
+
+@dataclasses.dataclass
+class TracedEpisode:
+    """The first seed's episode as ``--trace`` and ``--render`` show it."""
+
+    outcome: Any
+    alpha0: int
+    """alpha(sigma) of the initial state."""
+    names: list[str]
+    """The ground predicates, in alpha's bit order."""
+    frames: Any = None
+    """The :class:`~pbrlang.animation.Frames`, when rendering."""
+
+
+def _traced_episode(program, domain, seed, budget, render: bool) -> TracedEpisode:
     from pbrlang.runtime.interpreter import Interpreter
 
-    frames = []
     interp = Interpreter(program, domain, budget)
     world = domain.reset(seed)
-    if a.render:
-        frames.append(domain.render_rgb(world))
-        outcome = interp.run(world, trace=True, observer=lambda w, step: frames.append(domain.render_rgb(w)))
-        _write_gif(Path(a.render), frames)
-        if not a.json:
-            err.print(f"wrote {len(frames)} frames to {a.render}")
-    else:
-        outcome = interp.run(world, trace=True)
-    return outcome
-
-
-def _write_gif(path: Path, frames) -> None:
-    from PIL import Image
-
-    if not frames:
-        raise UsageError("nothing to render")
-    images = [Image.fromarray(f) for f in frames]
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:], duration=150, loop=0)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-
-
-def _literals(domain, bits: int) -> str:
     names = [f"{n}({', '.join(args)})" for n, args in domain.signature.ground_predicates()]
-    return " ".join(("" if bits >> i & 1 else "!") + n for i, n in enumerate(names))
+    traced = TracedEpisode(None, domain.abstraction()(world), names)
+    if render:
+        from pbrlang.animation import Frames
+
+        try:
+            first = domain.render_rgb(world)
+        except NotImplementedError:
+            raise UsageError(f"--render: {domain.id or type(domain).__name__} draws no pictures") from None
+        traced.frames = Frames()
+        traced.frames.add(first)
+        traced.outcome = interp.run(world, trace=True, observer=lambda w, step: traced.frames.add(domain.render_rgb(w)))
+    else:
+        traced.outcome = interp.run(world, trace=True)
+    return traced
 
 
-def _print_trace(outcome, domain) -> None:
-    table = Table(title=f"trace (first seed): {outcome.describe()}", show_lines=False)
+def _check_render_target(path: Path) -> None:
+    from pbrlang.animation import AnimationError, check_target
+
+    try:
+        check_target(path)
+    except AnimationError as e:
+        raise UsageError(f"--render: {e}") from None
+
+
+def _write_render(path: Path, frames, quiet: bool) -> None:
+    """Write the animation after the results are printed; a failure is still exit 2."""
+    from pbrlang.animation import write
+
+    kept = frames.final()
+    try:
+        write(path, kept)
+    except OSError as e:
+        raise UsageError(f"--render: cannot write {path}: {e.strerror or e}") from None
+    if not quiet:
+        every = f", every {frames.stride}th step" if frames.stride > 1 else ""
+        err.print(f"wrote {len(kept)} frames to {path}{every}", markup=False)
+
+
+def _literals(names: list[str], bits: int, mask: int = -1) -> str:
+    """The literals of ``bits`` (``p`` true, ``!p`` false), only those in ``mask``."""
+    return " ".join(("" if bits >> i & 1 else "!") + n for i, n in enumerate(names) if mask >> i & 1)
+
+
+MAX_TRACE_ROWS = 5000
+"""Steps ``--trace`` prints; a longer episode's table would take minutes to lay out."""
+
+
+def _print_trace(traced: TracedEpisode) -> None:
+    """The initial abstract state once, then per step only the literals that changed."""
+    outcome, names = traced.outcome, traced.names
+    out.print(f"trace (first seed): {outcome.describe()}", markup=False)
+    out.print(f"initial abstract state: {_literals(names, traced.alpha0)}", markup=False)
+    table = Table(show_lines=False)
     table.add_column("#", justify="right")
     table.add_column("line", justify="right")
     table.add_column("action")
     table.add_column("reward", justify="right")
-    table.add_column("alpha after (abstract state)")
-    for st in outcome.trace or []:
+    table.add_column("abstract state: what changed")
+    steps = outcome.trace or []
+    before = traced.alpha0
+    for st in steps[:MAX_TRACE_ROWS]:
         line = f"{st.span.line}" if st.span else ""
-        table.add_row(str(st.index), line, st.action, f"{st.reward:+.4g}" if st.reward else "0", _literals(domain, st.alpha_after))
+        changed = _literals(names, st.alpha_after, st.alpha_after ^ before) or "·"
+        table.add_row(str(st.index), line, st.action, f"{st.reward:+.4g}" if st.reward else "0", changed)
+        before = st.alpha_after
     out.print(table)
+    if len(steps) > MAX_TRACE_ROWS:
+        out.print(f"... {len(steps) - MAX_TRACE_ROWS:,} more steps (the trace shows the first {MAX_TRACE_ROWS:,})")
 
 
 def _print_summary(a, ev, elapsed: float, domain) -> None:
@@ -603,7 +686,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--horizon", type=int, metavar="H", help="budget on skill calls per episode (default: the domain's)")
     r.add_argument("--fuel", type=int, metavar="F", help="budget on loop iterations per episode (default 10 x horizon)")
     r.add_argument("--trace", action="store_true", help="print each step of the first episode")
-    r.add_argument("--render", metavar="OUT.gif", help="write an animation of the first episode")
+    r.add_argument("--render", metavar="OUT.gif",
+                   help="write an animation of the first episode: .gif, or .png (animated PNG)")
     r.add_argument("--json", action="store_true", help="print one JSON object instead of tables")
     r.add_argument("--no-episodes", action="store_true", help="with --json: the summary only, no per-episode list")
     r.set_defaults(func=cmd_run)

@@ -1,0 +1,96 @@
+"""An episode as an animation file whose format follows the file's extension.
+
+``.gif`` is an animated GIF; ``.png`` an animated PNG (APNG), which viewers
+without APNG support show as its first frame, the initial state.  Video is not
+written: an ``.mp4`` is refused with the command that converts a GIF.  The path
+is checked before the episode runs, so a long run never ends on a mistyped or
+unwritable path.  Frames are kept within a memory bound by halving the frame
+rate of a long episode (every 2nd, 4th, ... step) rather than cutting its end.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+FORMATS = {".gif": "GIF", ".png": "PNG"}
+"""Extension -> Pillow format."""
+
+FRAME_MS = 150
+"""How long each frame shows, in milliseconds."""
+
+MAX_FRAME_BYTES = 256 * 2**20
+"""Raw RGB bytes of frames kept for one animation (a 12x12 Karel frame is 110 KB)."""
+
+
+class AnimationError(ValueError):
+    """The animation cannot be written to the path asked for."""
+
+
+def check_target(path: Path) -> None:
+    """Raise :class:`AnimationError` unless ``path`` names a format and a writable place."""
+    ext = path.suffix.lower()
+    if ext == ".mp4":
+        raise AnimationError(
+            f"cannot write {path}: pbrlang writes no video; write a .gif and convert it "
+            f"(ffmpeg -i {path.with_suffix('.gif').name} {path.name})"
+        )
+    if ext not in FORMATS:
+        raise AnimationError(
+            f"cannot write {path}: unknown format {ext or '(no extension)'}; "
+            "use .gif (animated GIF) or .png (animated PNG)"
+        )
+    if path.is_dir():
+        raise AnimationError(f"cannot write {path}: it is a directory")
+    parent = path.parent
+    if not parent.is_dir():
+        raise AnimationError(f"cannot write {path}: directory {parent} does not exist")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise AnimationError(f"cannot write {path}: directory {parent} is not writable")
+
+
+class Frames:
+    """The frames of one episode: every ``stride``-th, within :data:`MAX_FRAME_BYTES`."""
+
+    def __init__(self, limit: int = MAX_FRAME_BYTES) -> None:
+        self.limit = limit
+        self.frames: list[Any] = []
+        self.nbytes = 0
+        self.stride = 1
+        self.seen = 0
+        self.latest: Any = None
+
+    def add(self, frame: Any) -> None:
+        self.latest = frame
+        if self.seen % self.stride == 0:
+            self.frames.append(frame)
+            self.nbytes += frame.nbytes
+            if self.nbytes > self.limit and len(self.frames) > 1:
+                self.frames = self.frames[::2]
+                self.stride *= 2
+                self.nbytes = sum(f.nbytes for f in self.frames)
+        self.seen += 1
+
+    def final(self) -> list[Any]:
+        """The kept frames, ending on the episode's last state."""
+        if self.frames and self.frames[-1] is self.latest:
+            return self.frames
+        return self.frames + [self.latest]
+
+
+def write(path: Path, frames: list[Any]) -> None:
+    """Write ``frames`` (``H x W x 3`` uint8 arrays) as an animation, atomically."""
+    from PIL import Image
+
+    images = [Image.fromarray(f) for f in frames]
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        images[0].save(
+            tmp, format=FORMATS[path.suffix.lower()], save_all=True, append_images=images[1:],
+            duration=FRAME_MS, loop=0,
+        )
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
