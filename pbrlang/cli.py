@@ -15,7 +15,7 @@ import os
 import sys
 import time
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any, Callable, Iterator
 
 from rich.console import Console
 from rich.table import Table
@@ -173,7 +173,7 @@ def cmd_run(a: argparse.Namespace) -> int:
 
     bar = LazyProgress(len(seeds), f"evaluating on {len(seeds):,} seeds")
     try:
-        ev = SerialEvaluator().evaluate(program, domain, seeds, budget, progress=bar.advance)
+        ev = SerialEvaluator().evaluate(program, domain, seeds, budget, progress=_every(0.2, bar.advance))
     finally:
         bar.close()
     elapsed = time.perf_counter() - bar.start
@@ -194,6 +194,22 @@ def cmd_run(a: argparse.Namespace) -> int:
     if render is not None:
         _write_render(render, traced.frames, a.json)
     return EXIT_OK
+
+
+def _every(seconds: float, advance: Callable[[int], None]) -> Callable[[int], None]:
+    """``advance``, called at most every ``seconds`` with the count since: a progress
+    bar updated per episode would cost more than a short episode."""
+    pending, last = 0, time.perf_counter()
+
+    def tick(n: int) -> None:
+        nonlocal pending, last
+        pending += n
+        now = time.perf_counter()
+        if now - last >= seconds:
+            advance(pending)
+            pending, last = 0, now
+
+    return tick
 
 
 def _run_seeds(a: argparse.Namespace) -> range:
