@@ -148,7 +148,7 @@ def _pbr_files(paths: list[str]) -> Iterator[Path]:
 
 
 MAX_RUN_SEEDS = 1_000_000
-"""Most seeds one ``run`` evaluates: about 0.4 GB of per-episode results; split
+"""Most seeds one ``run`` evaluates (0.3 GB at most, with ``--json`` per-episode results); split
 larger evaluations with ``--first-seed``."""
 
 
