@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 FORMATS = {".gif": "GIF", ".png": "PNG"}
 """Extension -> Pillow format."""
@@ -20,7 +20,7 @@ FORMATS = {".gif": "GIF", ".png": "PNG"}
 FRAME_MS = 150
 """How long each frame shows, in milliseconds."""
 
-MAX_FRAME_BYTES = 256 * 2**20
+MAX_FRAME_BYTES = 128 * 2**20
 """Raw RGB bytes of frames kept for one animation (a 12x12 Karel frame is 110 KB)."""
 
 
@@ -51,7 +51,11 @@ def check_target(path: Path) -> None:
 
 
 class Frames:
-    """The frames of one episode: every ``stride``-th, within :data:`MAX_FRAME_BYTES`."""
+    """The frames of one episode: every ``stride``-th, within :data:`MAX_FRAME_BYTES`.
+
+    ``add(draw)`` is called once per state; ``draw()`` makes the picture and runs
+    only for the states kept, so a long episode costs a few renders per kept frame.
+    """
 
     def __init__(self, limit: int = MAX_FRAME_BYTES) -> None:
         self.limit = limit
@@ -59,24 +63,25 @@ class Frames:
         self.nbytes = 0
         self.stride = 1
         self.seen = 0
-        self.latest: Any = None
+        self.last_kept = True
 
-    def add(self, frame: Any) -> None:
-        self.latest = frame
-        if self.seen % self.stride == 0:
-            self.frames.append(frame)
-            self.nbytes += frame.nbytes
-            if self.nbytes > self.limit and len(self.frames) > 1:
-                self.frames = self.frames[::2]
-                self.stride *= 2
-                self.nbytes = sum(f.nbytes for f in self.frames)
+    def add(self, draw: Callable[[], Any]) -> None:
+        self.last_kept = self.seen % self.stride == 0
         self.seen += 1
+        if not self.last_kept:
+            return
+        frame = draw()
+        self.frames.append(frame)
+        self.nbytes += frame.nbytes
+        if self.nbytes > self.limit and len(self.frames) > 1:
+            self.last_kept = len(self.frames) % 2 == 1  # frames[::2] keeps the newest one
+            self.frames = self.frames[::2]
+            self.stride *= 2
+            self.nbytes = sum(f.nbytes for f in self.frames)
 
-    def final(self) -> list[Any]:
-        """The kept frames, ending on the episode's last state."""
-        if self.frames and self.frames[-1] is self.latest:
-            return self.frames
-        return self.frames + [self.latest]
+    def final(self, draw_last: Callable[[], Any]) -> list[Any]:
+        """The kept frames, ending on the episode's last state (``draw_last()``)."""
+        return self.frames if self.last_kept else self.frames + [draw_last()]
 
 
 def write(path: Path, frames: list[Any]) -> None:

@@ -192,7 +192,7 @@ def cmd_run(a: argparse.Namespace) -> int:
             _print_trace(traced)
         _print_summary(a, ev, elapsed, domain)
     if render is not None:
-        _write_render(render, traced.frames, a.json)
+        _write_render(render, traced, domain, a.json)
     return EXIT_OK
 
 
@@ -270,8 +270,10 @@ def _traced_episode(program, domain, seed, budget, render: bool) -> TracedEpisod
         except NotImplementedError:
             raise UsageError(f"--render: {domain.id or type(domain).__name__} draws no pictures") from None
         traced.frames = Frames()
-        traced.frames.add(first)
-        traced.outcome = interp.run(world, trace=True, observer=lambda w, step: traced.frames.add(domain.render_rgb(w)))
+        traced.frames.add(lambda: first)
+        traced.outcome = interp.run(
+            world, trace=True, observer=lambda w, step: traced.frames.add(lambda: domain.render_rgb(w))
+        )
     else:
         traced.outcome = interp.run(world, trace=True)
     return traced
@@ -286,11 +288,12 @@ def _check_render_target(path: Path) -> None:
         raise UsageError(f"--render: {e}") from None
 
 
-def _write_render(path: Path, frames, quiet: bool) -> None:
+def _write_render(path: Path, traced: TracedEpisode, domain, quiet: bool) -> None:
     """Write the animation after the results are printed; a failure is still exit 2."""
     from pbrlang.animation import write
 
-    kept = frames.final()
+    frames = traced.frames
+    kept = frames.final(lambda: domain.render_rgb(traced.outcome.world))
     try:
         write(path, kept)
     except OSError as e:
