@@ -699,7 +699,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("program", metavar="PROG")
     env_args(r, True)
     g = r.add_mutually_exclusive_group()
-    g.add_argument("--seeds", type=int, default=10, metavar="N", help="evaluate on seeds 0..N-1 (default 10)")
+    g.add_argument("--seeds", type=int, default=10, metavar="N", help="evaluate on seeds 0..N-1 (default 10, at most 1,000,000)")
     g.add_argument("--seed", type=int, metavar="S", help="run the single seed S")
     r.add_argument("--first-seed", type=int, default=0, metavar="S", help="start the --seeds range at S")
     r.add_argument("--horizon", type=int, metavar="H", help="budget on skill calls per episode (default: the domain's)")
