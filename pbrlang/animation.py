@@ -1,8 +1,9 @@
 """An episode as an animation file whose format follows the file's extension.
 
 ``.gif`` is an animated GIF; ``.png`` an animated PNG (APNG), which viewers
-without APNG support show as its first frame, the initial state.  Video is not
-written: an ``.mp4`` is refused with the command that converts a GIF.  The path
+without APNG support show as its first frame, the initial state; ``.mp4`` an
+H.264 (or the default MPEG-4) video, written by ``ffmpeg`` when it is on the
+PATH and refused otherwise with the command that converts a GIF.  The path
 is checked before the episode runs, so a long run never ends on a mistyped or
 unwritable path.  Frames are kept within a memory bound by halving the frame
 rate of a long episode (every 2nd, 4th, ... step) rather than cutting its end.
@@ -11,6 +12,8 @@ rate of a long episode (every 2nd, 4th, ... step) rather than cutting its end.
 from __future__ import annotations
 
 import os
+import shutil
+import subprocess
 from pathlib import Path
 from typing import Any, Callable
 
@@ -31,15 +34,15 @@ class AnimationError(ValueError):
 def check_target(path: Path) -> None:
     """Raise :class:`AnimationError` unless ``path`` names a format and a writable place."""
     ext = path.suffix.lower()
-    if ext == ".mp4":
+    if ext == ".mp4" and shutil.which("ffmpeg") is None:
         raise AnimationError(
-            f"cannot write {path}: pbrlang writes no video; write a .gif and convert it "
+            f"cannot write {path}: video needs ffmpeg on the PATH; write a .gif and convert it "
             f"(ffmpeg -i {path.with_suffix('.gif').name} {path.name})"
         )
-    if ext not in FORMATS:
+    if ext not in FORMATS and ext != ".mp4":
         raise AnimationError(
             f"cannot write {path}: unknown format {ext or '(no extension)'}; "
-            "use .gif (animated GIF) or .png (animated PNG)"
+            "use .gif (animated GIF), .png (animated PNG) or .mp4 (video, with ffmpeg)"
         )
     if path.is_dir():
         raise AnimationError(f"cannot write {path}: it is a directory")
@@ -86,16 +89,33 @@ class Frames:
 
 def write(path: Path, frames: list[Any]) -> None:
     """Write ``frames`` (``H x W x 3`` uint8 arrays) as an animation, atomically."""
-    from PIL import Image
-
-    images = [Image.fromarray(f) for f in frames]
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
-        images[0].save(
-            tmp, format=FORMATS[path.suffix.lower()], save_all=True, append_images=images[1:],
-            duration=FRAME_MS, loop=0,
-        )
+        if path.suffix.lower() == ".mp4":
+            _write_video(tmp, frames)
+        else:
+            from PIL import Image
+
+            images = [Image.fromarray(f) for f in frames]
+            images[0].save(
+                tmp, format=FORMATS[path.suffix.lower()], save_all=True, append_images=images[1:],
+                duration=FRAME_MS, loop=0,
+            )
         os.replace(tmp, path)
     finally:
         if tmp.exists():
             tmp.unlink()
+
+
+def _write_video(tmp: Path, frames: list[Any]) -> None:
+    """Pipe raw RGB frames to ffmpeg; sides are padded to even sizes, as H.264 needs."""
+    h, w = frames[0].shape[:2]
+    cmd = [
+        "ffmpeg", "-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{w}x{h}",
+        "-framerate", f"1000/{FRAME_MS}", "-i", "-", "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+        "-pix_fmt", "yuv420p", "-f", "mp4", str(tmp),
+    ]
+    proc = subprocess.run(cmd, input=b"".join(f.tobytes() for f in frames), capture_output=True)
+    if proc.returncode != 0:
+        detail = proc.stderr.decode(errors="replace").strip().splitlines()
+        raise OSError(f"ffmpeg failed: {detail[-1] if detail else f'exit status {proc.returncode}'}")

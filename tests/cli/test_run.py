@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 import pytest
@@ -103,13 +104,14 @@ def test_env_arg_values_keep_their_types():
     "name, fragment",
     [
         ("missing/x.gif", "directory {tmp}/missing does not exist"),
-        ("x.jpg", "unknown format .jpg; use .gif (animated GIF) or .png (animated PNG)"),
+        ("x.jpg", "unknown format .jpg; use .gif (animated GIF), .png (animated PNG) or .mp4 (video, with ffmpeg)"),
         ("x", "unknown format (no extension)"),
-        ("x.mp4", "pbrlang writes no video; write a .gif and convert it (ffmpeg -i x.gif x.mp4)"),
+        ("x.mp4", "video needs ffmpeg on the PATH; write a .gif and convert it (ffmpeg -i x.gif x.mp4)"),
         ("dir.gif", "it is a directory"),
     ],
 )
-def test_a_bad_render_path_is_refused_before_running(capsys, tmp_path, name, fragment):
+def test_a_bad_render_path_is_refused_before_running(capsys, tmp_path, monkeypatch, name, fragment):
+    monkeypatch.setenv("PATH", str(tmp_path / "no-bin"))  # no ffmpeg
     (tmp_path / "dir.gif").mkdir()
     rc, o, e = run(capsys, "--seeds", 3, "--render", tmp_path / name)
     assert rc == 2 and o == ""  # nothing ran
@@ -126,6 +128,33 @@ def test_the_render_format_follows_the_extension(capsys, tmp_path, ext, fmt):
     assert rc == 0 and f"wrote 43 frames to {path}" in e  # the initial state and 42 steps
     with Image.open(path) as im:
         assert im.format == fmt and im.n_frames == 43 and im.size == (192, 192)
+
+
+def _fake_ffmpeg(tmp_path, monkeypatch, body: str) -> Path:
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    exe = bin_dir / "ffmpeg"
+    exe.write_text("#!/bin/sh\n" + body)
+    exe.chmod(0o755)
+    monkeypatch.setenv("PATH", f"{bin_dir}{os.pathsep}{os.defpath}")  # the fake comes first
+    return tmp_path / "ffmpeg-args"
+
+
+def test_mp4_pipes_the_frames_to_ffmpeg(capsys, tmp_path, monkeypatch):
+    log = _fake_ffmpeg(tmp_path, monkeypatch, f'echo "$@" > {tmp_path}/ffmpeg-args\nfor a; do out=$a; done\ncat > "$out"\n')
+    path = tmp_path / "ep.mp4"
+    rc, _, e = run(capsys, "--seed", 3, "--render", path)
+    assert rc == 0 and f"wrote 43 frames to {path}" in e
+    assert path.stat().st_size == 43 * 192 * 192 * 3  # what the fake ffmpeg was sent
+    args = log.read_text()
+    assert "-f rawvideo -pix_fmt rgb24 -s 192x192 -framerate 1000/150 -i -" in args and "-f mp4" in args
+
+
+def test_a_failing_ffmpeg_is_reported_after_the_results(capsys, tmp_path, monkeypatch):
+    _fake_ffmpeg(tmp_path, monkeypatch, "cat > /dev/null\necho 'Unknown encoder libx264' >&2\nexit 1\n")
+    rc, o, e = run(capsys, "--seeds", 2, "--render", tmp_path / "ep.mp4")
+    assert rc == 2 and "mean reward" in o and "ffmpeg failed: Unknown encoder libx264" in e
+    assert not (tmp_path / "ep.mp4").exists() and not list(tmp_path.glob(".ep.mp4*"))
 
 
 def test_a_render_that_fails_to_write_comes_after_the_results(capsys, tmp_path, monkeypatch):
