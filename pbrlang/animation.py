@@ -1,9 +1,9 @@
 """An episode as an animation file whose format follows the file's extension.
 
 ``.gif`` is an animated GIF; ``.png`` an animated PNG (APNG), which viewers
-without APNG support show as its first frame, the initial state; ``.mp4`` an
-H.264 (or the default MPEG-4) video, written by ``ffmpeg`` when it is on the
-PATH and refused otherwise with the command that converts a GIF.  The path
+without APNG support show as its first frame, the initial state; ``.mp4`` a
+video in ffmpeg's default MP4 codec, written when ``ffmpeg`` is on the PATH and
+refused otherwise with the command that converts a GIF.  The path
 is checked before the episode runs, so a long run never ends on a mistyped or
 unwritable path.  Frames are kept within a memory bound by halving the frame
 rate of a long episode (every 2nd, 4th, ... step) rather than cutting its end.

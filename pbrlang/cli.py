@@ -706,7 +706,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--fuel", type=int, metavar="F", help="budget on loop iterations per episode (default 10 x horizon)")
     r.add_argument("--trace", action="store_true", help="print each step of the first episode")
     r.add_argument("--render", metavar="OUT.gif",
-                   help="write an animation of the first episode: .gif, or .png (animated PNG)")
+                   help="write an animation of the first episode: .gif, .png (animated PNG) or .mp4 (with ffmpeg)")
     r.add_argument("--json", action="store_true", help="print one JSON object instead of tables")
     r.add_argument("--no-episodes", action="store_true", help="with --json: the summary only, no per-episode list")
     r.set_defaults(func=cmd_run)
