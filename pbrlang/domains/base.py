@@ -3,9 +3,11 @@
 A *domain* is one task (paper §3: an MDP plus a DSL signature).  It publishes a
 :class:`Signature` (object types, predicates, skills), makes a fresh
 :class:`World` for a seed, and exposes its predicates and skills as plain
-functions ``f(world, *objects)``.  Predicates return ``bool``; skills perform
-one or more simulator steps and return the reward of the call.  A world sets
-``done`` when the episode ends (goal reached, crash, lava, ...).
+functions ``f(world, *objects)``.  Predicates return ``bool`` and must not change
+the world; skills perform one or more simulator steps and return the reward of
+the call.  Both are deterministic functions of the world's state, and ``reset``
+of the seed, so that runs, copies and replays agree.  What a world must offer is
+the :class:`World` protocol.
 
 Domains are registered by id with a lazy ``"module:attr"`` entry point so that
 no simulator is imported before a domain is made (``pbrlang fmt`` stays fast).
@@ -20,14 +22,48 @@ from typing import Any, Callable, Protocol
 
 from pbrlang.lang.signature import PredicateSig, Signature, SkillSig
 
-__all__ = ["Domain", "World", "Signature", "PredicateSig", "SkillSig", "register", "make"]
+__all__ = ["Domain", "World", "Signature", "PredicateSig", "SkillSig", "register", "make", "sim_steps", "can_copy"]
 
 
 class World(Protocol):
-    """One episode's mutable simulator state, as the interpreter sees it."""
+    """One episode's mutable simulator state, as the interpreter and synthesizer see it.
+
+    Required:
+
+    - ``done``: True once the episode has ended (goal reached, crash, ...); every
+      run stops there with status ``terminated``.
+    - ``copy()``: an independent world in the same state, whose future is exactly the
+      original's under the same skill calls.  The synthesizer resumes a child
+      program's run from a copy of its parent's (EVAL, complete.py).
+
+    Optional (read with :func:`sim_steps` and :func:`can_copy`):
+
+    - ``sim_steps: int``: simulator steps taken since ``reset``, for worlds whose
+      skills run a variable number of them (a closed-loop controller on a
+      continuous simulator).  Without it every skill call counts as one step.
+    - ``copyable = False`` (a class attribute) for worlds that cannot copy: the
+      synthesizer then rebuilds a state by replaying the skill calls that reached
+      it from ``Domain.reset(seed)`` — exact, because reset and skills are
+      deterministic — at the cost of running them again.
+    """
 
     done: bool
     """True once the episode has ended; the interpreter stops the program."""
+
+    def copy(self) -> "World":
+        """An independent copy of the state (see the class docstring)."""
+        ...
+
+
+def sim_steps(world: World, skill_calls: int) -> int:
+    """Simulator steps ``world`` has taken since reset: its counter, else one per skill call."""
+    n = getattr(world, "sim_steps", None)
+    return skill_calls if n is None else n
+
+
+def can_copy(world: World) -> bool:
+    """Whether ``world.copy()`` may be used (else the synthesizer replays from reset)."""
+    return getattr(world, "copyable", True)
 
 
 Predicate = Callable[..., bool]

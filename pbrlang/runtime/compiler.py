@@ -3,7 +3,8 @@
 Same semantics as :mod:`pbrlang.runtime.interpreter` (tests check they agree on
 random programs), several times faster: every predicate and skill is a direct
 call of the domain's function, the step, iteration and reward counters are
-local variables, and budgets are plain comparisons.  Stops (hole, budget,
+local variables, and budgets are plain comparisons; a budget the run does not
+set (simulator steps, seconds) costs nothing, its check is not generated.  Stops (hole, budget,
 episode end, ``return`` in the main body) raise one exception carrying the
 counters.
 
@@ -14,6 +15,7 @@ the only locals a body ever needs are the counters and the procedure's parameter
 
 from __future__ import annotations
 
+import time
 from typing import Callable
 
 from pbrlang.domains.base import Domain, World
@@ -31,9 +33,12 @@ class _Stop(Exception):
 
 
 class _Codegen:
-    def __init__(self, program: A.Program, domain: Domain):
+    def __init__(self, program: A.Program, domain: Domain, budget: Budget, counter: bool):
         self.program = program
         self.domain = domain
+        self.sim_check = None if budget.sim_steps is None else ("w.sim_steps" if counter else "n")
+        """What the simulator-step budget compares (``_S``): the world's counter, or the skill calls."""
+        self.timed = budget.seconds is not None
         self.procs = {p.name: p for p in program.procedures}
         self.consts: dict[str, object] = {}
         self.nodes: list[A.Stmt] = []
@@ -64,6 +69,15 @@ class _Codegen:
     def stop(self, status: Status, s: A.Stmt) -> str:
         return f"raise _Stop(_{status.name}, _nodes[{self.node(s)}], n, it, R)"
 
+    def fuel(self, s: A.Stmt, pad: str, out: list[str]) -> None:
+        out.append(f"{pad}if it >= _F: {self.stop(Status.FUEL, s)}")
+        out.append(f"{pad}it += 1")
+        self.clock(s, pad, out)
+
+    def clock(self, s: A.Stmt, pad: str, out: list[str]) -> None:
+        if self.timed:
+            out.append(f"{pad}if _clock() >= _T: {self.stop(Status.SECONDS, s)}")
+
     def seq(self, stmts, params, out: list[str], ind: int, level: int, main: bool) -> None:
         if not stmts:
             out.append("    " * ind + "pass")
@@ -81,18 +95,21 @@ class _Codegen:
             args = [self.arg(a, params) for a in s.args]
             if proc is not None:
                 out.append(f"{pad}if d >= _D: {self.stop(Status.DEPTH, s)}")
+                self.fuel(s, pad, out)
                 call_args = ", ".join(["w", "n", "it", "R", "d + 1"] + args)
                 out.append(f"{pad}n, it, R = proc_{s.name}({call_args})")
             else:
                 f = self.const("s", s.name, self.domain.skill(s.name))
                 out.append(f"{pad}if n >= _H: {self.stop(Status.HORIZON, s)}")
+                if self.sim_check is not None:
+                    out.append(f"{pad}if {self.sim_check} >= _S: {self.stop(Status.SIM_STEPS, s)}")
+                self.clock(s, pad, out)
                 out.append(f"{pad}n += 1")
                 out.append(f"{pad}R += {f}({', '.join(['w'] + args)})")
                 out.append(f"{pad}if w.done: {self.stop(Status.TERMINATED, s)}")
         elif isinstance(s, A.While):
             out.append(f"{pad}while {self.cond(s.cond, params)}:")
-            out.append(f"{pad}    if it >= _F: {self.stop(Status.FUEL, s)}")
-            out.append(f"{pad}    it += 1")
+            self.fuel(s, pad + "    ", out)
             self.seq(s.body, params, out, ind + 1, level + 1, main)
         elif isinstance(s, A.If):
             out.append(f"{pad}if {self.cond(s.cond, params)}:")
@@ -150,33 +167,55 @@ class _Ret(Exception):
 
 
 class CompiledProgram:
-    """A program compiled for one domain and budget; ``run(world)`` plays one episode."""
+    """A program compiled for one domain and budget; ``run(world)`` plays one episode.
+
+    With a simulator-step budget, worlds with and without a ``sim_steps`` counter
+    get code of their own (compiled when first met).
+    """
 
     def __init__(self, program: A.Program, domain: Domain, budget: Budget = Budget()):
         self.program = program
         self.domain = domain
         self.budget = budget.resolve(domain.horizon)
-        gen = _Codegen(program, domain)
-        self.source = gen.build()
+        self._variants: dict[bool, tuple[Callable, dict]] = {}
+        self._main, self._namespace = self._variant(False)
+
+    def _variant(self, counter: bool) -> tuple[Callable, dict]:
+        found = self._variants.get(counter)
+        if found is not None:
+            return found
+        gen = _Codegen(self.program, self.domain, self.budget, counter)
+        source = gen.build()
         namespace: dict[str, object] = dict(gen.consts)
+        b = self.budget
         namespace.update(
             _Stop=_Stop,
             _Ret=_Ret,
             _nodes=gen.nodes,
-            _H=self.budget.horizon,
-            _F=self.budget.fuel,
-            _D=self.budget.max_depth,
+            _H=b.horizon,
+            _F=b.fuel,
+            _D=b.max_depth,
+            _S=b.sim_steps,
+            _T=None,
+            _clock=time.perf_counter,
             **{f"_{s.name}": s for s in Status},
         )
-        exec(compile(self.source, f"<pbr:{id(program):x}>", "exec"), namespace)
-        self._main: Callable = namespace["_main"]  # type: ignore[assignment]
+        exec(compile(source, f"<pbr:{id(self.program):x}>", "exec"), namespace)
+        found = self._variants[counter] = (namespace["_main"], namespace)  # type: ignore[assignment]
+        return found
 
     def run(self, world: World) -> Outcome:
+        main, namespace = self._main, self._namespace
+        if self.budget.sim_steps is not None and hasattr(world, "sim_steps"):
+            main, namespace = self._variant(True)
+        start = time.perf_counter()
+        if self.budget.seconds is not None:
+            namespace["_T"] = start + self.budget.seconds
         try:
-            n, it, r = self._main(world, 0, 0, 0.0, 0)
+            n, it, r = main(world, 0, 0, 0.0, 0)
         except _Stop as stop:
-            return Outcome(stop.status, stop.r, stop.n, stop.it, world, stop.node)
-        return Outcome(Status.FINISHED, r, n, it, world)
+            return Outcome(stop.status, stop.r, stop.n, stop.it, world, stop.node, seconds=time.perf_counter() - start)
+        return Outcome(Status.FINISHED, r, n, it, world, seconds=time.perf_counter() - start)
 
     def run_seed(self, seed: int) -> Outcome:
         return self.run(self.domain.reset(seed))

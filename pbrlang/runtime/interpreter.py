@@ -4,7 +4,10 @@
 SEQUENCE adds the rewards of its parts; CONDITIONAL-T/F and WHILE-T/F branch on
 a condition evaluated in the current state.  Extended as the paper does for
 partial programs: reaching a hole stops with (bottom, ??) (§4.1), and with
-``return`` (§5), budgets and procedure calls (§4.3).
+``return`` (§5), budgets and procedure calls (§4.3).  Budgets are checked in one
+order everywhere (:class:`~pbrlang.runtime.outcome.Budget`): before a skill call
+the horizon, simulator steps, seconds; before a loop iteration fuel, seconds;
+before a procedure call depth, fuel, seconds.
 
 This walker is the definition; :mod:`pbrlang.runtime.compiler` is the fast path
 and is tested to agree with it step for step.  Use this one for traces.
@@ -13,9 +16,10 @@ and is tested to agree with it step for step.  Use this one for traces.
 from __future__ import annotations
 
 import sys
+import time
 from typing import Callable
 
-from pbrlang.domains.base import Domain, World
+from pbrlang.domains.base import Domain, World, sim_steps
 from pbrlang.lang import ast as A
 from pbrlang.runtime.outcome import Budget, Outcome, Status, TraceStep
 
@@ -76,6 +80,8 @@ class Interpreter:
         self.steps = 0
         self.iterations = 0
         self.reward = 0.0
+        start = time.perf_counter()
+        self.deadline = None if self.budget.seconds is None else start + self.budget.seconds
         self.trace: list[TraceStep] | None = [] if trace else None
         if (trace or on_stmt is not None) and self._alpha is None:
             self._alpha = self.domain.abstraction()
@@ -90,7 +96,8 @@ class Interpreter:
             status, node = stop.status, stop.node
         finally:
             sys.setrecursionlimit(old_limit)
-        return Outcome(status, self.reward, self.steps, self.iterations, world, node, self.trace)
+        return Outcome(status, self.reward, self.steps, self.iterations, world, node, self.trace,
+                       time.perf_counter() - start)
 
     # -- semantics ---------------------------------------------------------------
     def cond(self, c: A.Cond, env: dict[str, str]) -> bool:
@@ -125,9 +132,7 @@ class Interpreter:
         elif isinstance(s, A.While):
             # WHILE-T unrolls one iteration; WHILE-F ends the loop with reward 0.
             while self.cond(s.cond, env):
-                if self.iterations >= self.budget.fuel:
-                    raise _Stop(Status.FUEL, s)
-                self.iterations += 1
+                self.use_fuel(s)
                 self.seq(s.body, env, depth)
         elif isinstance(s, A.If):
             # CONDITIONAL-T / CONDITIONAL-F
@@ -145,6 +150,10 @@ class Interpreter:
         # ACTION: sigma' ~ T(. | sigma, c), r = R(sigma, c)
         if self.steps >= self.budget.horizon:
             raise _Stop(Status.HORIZON, s)
+        limit = self.budget.sim_steps
+        if limit is not None and sim_steps(self.world, self.steps) >= limit:
+            raise _Stop(Status.SIM_STEPS, s)
+        self.check_time(s)
         args = [env.get(a, a) for a in s.args]
         world = self.world
         before = self._alpha(world) if self.trace is not None else 0
@@ -160,9 +169,21 @@ class Interpreter:
         if world.done:
             raise _Stop(Status.TERMINATED, s)
 
+    def use_fuel(self, s: A.Stmt) -> None:
+        """One unit of fuel for a loop iteration or a procedure call, if any is left."""
+        if self.iterations >= self.budget.fuel:
+            raise _Stop(Status.FUEL, s)
+        self.iterations += 1
+        self.check_time(s)
+
+    def check_time(self, s: A.Stmt) -> None:
+        if self.deadline is not None and time.perf_counter() >= self.deadline:
+            raise _Stop(Status.SECONDS, s)
+
     def call(self, s: A.Call, proc: A.ProcDef, env: dict[str, str], depth: int) -> None:
         if depth >= self.budget.max_depth:
             raise _Stop(Status.DEPTH, s)
+        self.use_fuel(s)
         inner = {p.name: env.get(a, a) for p, a in zip(proc.params, s.args)}
         try:
             self.seq(proc.body, inner, depth + 1)

@@ -252,7 +252,7 @@ class PBRProg:
         closed with skip, so IF-MERGE may rejoin at a return (``return_merge``)."""
         world, b = self._start(seed_index)
         red = reduce(program, world, self.skills, self.alpha, self.mask, b.horizon, b.fuel, self.cycles,
-                     self.noop_state, self.config.noop_keeps_merges, closing and self.config.return_merge)
+                     self.noop_state, self.config.noop_keeps_merges, closing and self.config.return_merge, b)
         self.stats.steps += red.steps
         if (self.config.close_solved and red.partial and red.reward >= self.config.threshold - 1e-9
                 and not self._fresh(red.program, red.hole)):
@@ -266,7 +266,8 @@ class PBRProg:
 
     def plain(self, program: Program, seed_index: int, transparent: bool = False) -> Reduced:
         world, b = self._start(seed_index)
-        red = run_plain(program, world, self.skills, self.alpha, self.mask, b.horizon, b.fuel, transparent, self.cycles)
+        red = run_plain(program, world, self.skills, self.alpha, self.mask, b.horizon, b.fuel, transparent, self.cycles,
+                        b)
         self.stats.steps += red.steps
         self.stats.evaluations += 1
         return red
@@ -283,7 +284,8 @@ class PBRProg:
         if stopped.hole != parent.hole:
             return stopped
         b = self.seed_domains[seed_index][1]
-        red = resume_plain(program, chain, stopped, self.skills, self.alpha, b.horizon, b.fuel, self.cycles)
+        red = resume_plain(program, chain, stopped, self.skills, self.alpha, b.horizon, b.fuel, self.cycles, b,
+                           lambda: self._start(seed_index)[0])
         self.stats.steps += red.steps - stopped.steps
         return red
 
@@ -402,7 +404,7 @@ class PBRProg:
         """The best program's plain run from validation seed ``seed`` in validation domain ``k``."""
         domain, b = self.validation_domains[k]
         red = run_plain(self.best, domain.reset(seed), self.skills, self.alpha, self.mask,
-                        b.horizon, b.fuel, cycles=self.cycles)
+                        b.horizon, b.fuel, cycles=self.cycles, budget=b)
         self.stats.steps += red.steps
         return red
 

@@ -56,7 +56,7 @@ class _Enumerator:
         out = []
         for seed in self.seeds:
             red = run_plain(program, self.domain.reset(seed), self.skills, self.alpha, self.config.predicate_mask,
-                            self.budget.horizon, self.budget.fuel, cycles=self.cycles)
+                            self.budget.horizon, self.budget.fuel, cycles=self.cycles, budget=self.budget)
             self.stats.steps += red.steps
             self.stats.evaluations += 1
             r = red.reward - (self.config.penalty if red.status.is_budget else 0.0)

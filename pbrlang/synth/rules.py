@@ -11,10 +11,12 @@ Theorem 4.1 (soundness) — if ``sigma, S |> S', sigma', r`` then
 
 from __future__ import annotations
 
+import time
 from typing import Callable
 
+from pbrlang.domains.base import can_copy
 from pbrlang.runtime.abstraction import Conjunction
-from pbrlang.runtime.outcome import Status
+from pbrlang.runtime.outcome import Budget, Status
 from pbrlang.synth.program import Act, Hole, If, Lit, Program, Skip, While
 
 # Signals a statement's execution ends with.
@@ -156,8 +158,9 @@ class ProcedureSkill:
     """A library procedure offered as an action: its body, instantiated per object tuple.
 
     Where ``skills[name]`` is one of these, an action ``name(o...)`` runs the body
-    with the plain semantics and the caller's counters (its skill calls count
-    toward the horizon, its loops toward the fuel); ``return`` ends the procedure.
+    with the plain semantics and the caller's counters and budget (its skill calls
+    count toward the horizon, the call and its loops toward the fuel, nested calls
+    toward the depth limit); ``return`` ends the procedure.
     REDUCE treats the call as one action: it gets ``{pre} c {post}`` like any other,
     and nothing inside the library is rewritten.
     """
@@ -172,13 +175,75 @@ class ProcedureSkill:
 
 
 def call_procedure(run, proc: ProcedureSkill, args: tuple) -> Status | None:
-    """Run a procedure body on ``run`` (a plain run); the status if it ended the episode."""
+    """Run a procedure body on ``run`` (a plain run); the status if it ended the episode.
+
+    The call is checked as the interpreter checks one: depth, then fuel and seconds.
+    """
+    if run.depth >= run.limits.max_depth:
+        return Status.DEPTH
     try:
-        run.seq(proc.bodies[args])
+        if run.iterations >= run.fcap:
+            run.limits.spend(run)
+        else:
+            run.iterations += 1
+        run.depth += 1
+        try:
+            run.seq(proc.bodies[args])
+        finally:
+            run.depth -= 1
     except _Halt as h:
         if h.status is not Status.RETURNED:
             return h.status
     return None
+
+
+# ----- budgets ------------------------------------------------------------------------------
+
+
+class Limits:
+    """One run's budget (:class:`~pbrlang.runtime.outcome.Budget`, resolved) in the form
+    the hot loops test: a skill call needs only ``steps >= cap`` and a loop iteration
+    only ``iterations >= fcap`` to know no budget is near; past them, :meth:`skill_stop`
+    and :meth:`spend` check every unit in the interpreter's order.  Simulator steps are
+    the world's counter, or the skill calls for a world without one."""
+
+    __slots__ = ("horizon", "fuel", "max_depth", "sim_steps", "counter", "deadline", "cap", "fcap")
+
+    def __init__(self, budget: Budget, world, spent_seconds: float = 0.0):
+        self.horizon, self.fuel, self.max_depth = budget.horizon, budget.fuel, budget.max_depth
+        self.sim_steps = budget.sim_steps
+        self.counter = hasattr(world, "sim_steps")
+        self.deadline = None if budget.seconds is None else time.perf_counter() + budget.seconds - spent_seconds
+        cap = self.horizon
+        if self.sim_steps is not None:
+            cap = 0 if self.counter else min(cap, self.sim_steps)
+        self.cap = 0 if self.deadline is not None else cap
+        self.fcap = 0 if self.deadline is not None else self.fuel
+
+    @property
+    def exact_steps(self) -> bool:
+        """Whether ``cap`` alone bounds the skill calls (no counter, no clock), as
+        :class:`CycleWatch` needs to skip rounds of a loop."""
+        return self.deadline is None and not (self.counter and self.sim_steps is not None)
+
+    def skill_stop(self, world, steps: int) -> Status | None:
+        """The budget that stops a skill call after ``steps`` calls, if any."""
+        if steps >= self.horizon:
+            return Status.HORIZON
+        if self.sim_steps is not None and (world.sim_steps if self.counter else steps) >= self.sim_steps:
+            return Status.SIM_STEPS
+        if self.deadline is not None and time.perf_counter() >= self.deadline:
+            return Status.SECONDS
+        return None
+
+    def spend(self, run) -> None:
+        """One unit of ``run``'s fuel (a loop iteration or a call); raises :class:`_Halt`
+        when fuel or time is out."""
+        if run.iterations >= self.fuel:
+            raise _Halt(Status.FUEL)
+        run.iterations += 1
+        if self.deadline is not None and time.perf_counter() >= self.deadline:
+            raise _Halt(Status.SECONDS)
 
 
 # ----- loop cycles -------------------------------------------------------------------------
@@ -221,9 +286,9 @@ class CycleWatch:
             and self.state(world) == mark[1]
         ):
             ds, di = run.steps - mark[3], run.iterations - mark[4]
-            rounds = (run.fuel - run.iterations) // di
+            rounds = (run.limits.fuel - run.iterations) // di
             if ds:
-                rounds = min(rounds, (run.horizon - run.steps) // ds)
+                rounds = min(rounds, (run.cap - run.steps) // ds)
             run.steps += rounds * ds
             run.iterations += rounds * di
             return None
@@ -245,8 +310,7 @@ class Reducer:
         skills: dict[str, Callable],
         alpha: Callable,
         mask: int,
-        horizon: int,
-        fuel: int,
+        limits: Limits,
         next_hole: int = 0,
         cycles=None,
         noop_state: Callable | None = None,
@@ -254,6 +318,9 @@ class Reducer:
         return_merge: bool = False,
     ):
         self.world = world
+        self.limits, self.cap, self.fcap = limits, limits.cap, limits.fcap
+        if not limits.exact_steps:
+            cycles = None
         self.return_merge = return_merge
         """IF-MERGE-FAIL falls back on :func:`return_join` (set for a closed solved hole)."""
         self.cycles = cycles
@@ -267,8 +334,6 @@ class Reducer:
         self.skills = skills
         self.alpha = alpha
         self.mask = mask
-        self.horizon = horizon
-        self.fuel = fuel
         self.next_hole = next_hole
         self.steps = 0
         self.iterations = 0
@@ -308,16 +373,18 @@ class Reducer:
             if c.pre is None:
                 c = Act(c.name, c.args, self.state(), None)
             return c, END
-        if self.steps >= self.horizon:
-            self.status = Status.HORIZON
-            return c, END
         world = self.world
+        if self.steps >= self.cap:
+            stop = self.limits.skill_stop(world, self.steps)
+            if stop is not None:
+                self.status = stop
+                return c, END
         f = self.skills[c.name]
         noop = self.noop_state if enumerated and pre is None else None
         if noop is not None:
             key, reward = noop(world), self.reward
         if type(f) is ProcedureSkill:
-            inner = _Plain(world, self.skills, self.alpha, self.horizon, self.fuel, False, self.cycles)
+            inner = _Plain(world, self.skills, self.alpha, self.limits, False, self.cycles)
             inner.steps, inner.iterations, inner.reward = self.steps, self.iterations, self.reward
             ended = call_procedure(inner, f, c.args)
             self.steps, self.iterations, self.reward = inner.steps, inner.iterations, inner.reward
@@ -459,10 +526,14 @@ class Reducer:
         body = s.body
         watch = CycleWatch(*self.cycles) if self.cycles is not None else None
         while self.holds(s.cond):  # WHILE-T (WHILE-F ends the loop: WHILE-SKIP if never entered)
-            if self.iterations >= self.fuel:
-                self.status = Status.FUEL
-                return While(s.cond, body, s.pre, s.post), END
-            self.iterations += 1
+            if self.iterations >= self.fcap:
+                try:
+                    self.limits.spend(self)
+                except _Halt as h:
+                    self.status = h.status
+                    return While(s.cond, body, s.pre, s.post), END
+            else:
+                self.iterations += 1
             body, sig = self.seq(body)
             if sig == SKIP:
                 body = body[:-1]
@@ -482,12 +553,14 @@ class Reducer:
 class Reduced:
     """The result of REDUCE: the new program (None if pruned) and where execution ended."""
 
-    __slots__ = ("program", "status", "hole", "reward", "steps", "world", "iterations")
+    __slots__ = ("program", "status", "hole", "reward", "steps", "world", "iterations", "seconds", "log")
 
-    def __init__(self, program, status, hole, reward, steps, world, iterations=0):
+    def __init__(self, program, status, hole, reward, steps, world, iterations=0, seconds=0.0, log=None):
         self.program, self.status, self.hole, self.reward, self.steps, self.world = (
             program, status, hole, reward, steps, world)
-        self.iterations = iterations
+        self.iterations, self.seconds = iterations, seconds
+        self.log = log
+        """The skill calls that reached ``world``, for a world that cannot copy (see :func:`resume_plain`)."""
 
     @property
     def partial(self) -> bool:
@@ -495,9 +568,18 @@ class Reduced:
         return self.hole is not None
 
 
+def limits(horizon: int, fuel: int, budget: Budget | None, world, spent_seconds: float = 0.0) -> Limits:
+    """The run's :class:`Limits`: ``horizon`` and ``fuel``, and ``budget``'s other units
+    (simulator steps, seconds, depth; by default none but the depth limit)."""
+    b = budget or Budget()
+    return Limits(Budget(horizon, fuel, b.max_depth, b.sim_steps, b.seconds), world, spent_seconds)
+
+
 def reduce(program: Program, world, skills, alpha, mask, horizon, fuel, cycles=None, noop_state=None,
-           keep_merges: bool = True, return_merge: bool = False) -> Reduced:
+           keep_merges: bool = True, return_merge: bool = False, budget: Budget | None = None) -> Reduced:
     """REDUCE(sigma, epsilon): execute ``program`` from ``world``, applying the rules.
+
+    Budgets stop it as they stop the interpreter (see :func:`limits`), with the same status.
 
     ``cycles`` is the domain's :meth:`~pbrlang.domains.base.Domain.cycle_keys`: with
     them, a loop that returns to an earlier state skips ahead (:class:`CycleWatch`).
@@ -506,8 +588,8 @@ def reduce(program: Program, world, skills, alpha, mask, horizon, fuel, cycles=N
     IF-MERGE may merge.  ``return_merge``: IF-MERGE may rejoin at a ``return``
     (:func:`return_join`).
     """
-    r = Reducer(world, skills, alpha, mask, horizon, fuel, program.next_hole, cycles, noop_state, keep_merges,
-                return_merge)
+    r = Reducer(world, skills, alpha, mask, limits(horizon, fuel, budget, world), program.next_hole, cycles,
+                noop_state, keep_merges, return_merge)
     body, sig = r.seq(program.body)
     if sig == PRUNE:
         return Reduced(None, None, None, r.reward, r.steps, world)
@@ -527,13 +609,14 @@ class _Halt(Exception):
 class _Plain:
     """The plain semantics, fast: no rewriting, alpha(sigma) computed only when a condition needs it."""
 
-    __slots__ = ("world", "skills", "alpha", "horizon", "fuel", "transparent", "steps", "iterations", "reward", "bits",
-                 "cycles")
+    __slots__ = ("world", "skills", "alpha", "limits", "cap", "fcap", "transparent", "steps", "iterations", "depth",
+                 "reward", "bits", "cycles")
 
-    def __init__(self, world, skills, alpha, horizon, fuel, transparent, cycles=None):
-        self.world, self.skills, self.alpha, self.cycles = world, skills, alpha, cycles
-        self.horizon, self.fuel, self.transparent = horizon, fuel, transparent
-        self.steps = self.iterations = 0
+    def __init__(self, world, skills, alpha, limits: Limits, transparent, cycles=None):
+        self.world, self.skills, self.alpha = world, skills, alpha
+        self.cycles = cycles if limits.exact_steps else None
+        self.limits, self.cap, self.fcap, self.transparent = limits, limits.cap, limits.fcap, transparent
+        self.steps = self.iterations = self.depth = 0
         self.reward = 0.0
         self.bits = None
 
@@ -549,9 +632,11 @@ class _Plain:
             if t is Act:
                 if s.name == "return":
                     raise _Halt(Status.RETURNED)
-                if self.steps >= self.horizon:
-                    raise _Halt(Status.HORIZON)
                 world = self.world
+                if self.steps >= self.cap:
+                    stop = self.limits.skill_stop(world, self.steps)
+                    if stop is not None:
+                        raise _Halt(stop)
                 f = self.skills[s.name]
                 if type(f) is ProcedureSkill:
                     self.bits = None
@@ -588,9 +673,10 @@ class _Plain:
                 bits = self.bits = self.alpha(self.world)
             if bool(bits >> index & 1) != positive:
                 break
-            if self.iterations >= self.fuel:
-                raise _Halt(Status.FUEL)
-            self.iterations += 1
+            if self.iterations >= self.fcap:
+                self.limits.spend(self)
+            else:
+                self.iterations += 1
             self.seq(body)
             if watch is not None:
                 watch = watch.boundary(self, body)
@@ -609,35 +695,67 @@ class _Plain:
 
 
 def run_plain(program: Program, world, skills, alpha, mask, horizon, fuel, transparent: bool = False,
-              cycles=None) -> Reduced:
+              cycles=None, budget: Budget | None = None) -> Reduced:
     """The plain semantics of Fig. 8 on a synthesizer program (holes stop; nothing changes).
 
     ``transparent`` runs a conditional that ACTION-LAZYBRANCH has just added (its body
     still the first hole) as if it were not there: what EVAL scores it by (see complete.py).
+    For a world that cannot copy, the run records its skill calls (``Reduced.log``).
     """
-    r = _Plain(world, skills, alpha, horizon, fuel, transparent, cycles)
+    log = None if can_copy(world) else []
+    if log is not None:
+        skills = _logging(skills, log)
+    start = time.perf_counter()
+    r = _Plain(world, skills, alpha, limits(horizon, fuel, budget, world), transparent, cycles)
     try:
         r.seq(program.body)
         status, hole = Status.FINISHED, None
     except _Halt as h:
         status, hole = h.status, h.hole
-    return Reduced(program, status, hole, r.reward, r.steps, world, r.iterations)
+    return Reduced(program, status, hole, r.reward, r.steps, world, r.iterations, time.perf_counter() - start, log)
 
 
-def resume_plain(program: Program, chain: list, stopped: Reduced, skills, alpha, horizon, fuel, cycles=None) -> Reduced:
+def resume_plain(program: Program, chain: list, stopped: Reduced, skills, alpha, horizon, fuel, cycles=None,
+                 budget: Budget | None = None, restart: Callable | None = None) -> Reduced:
     """The plain run of ``program`` from where ``stopped`` (another program's run) halted.
 
     ``stopped`` halted at a hole whose position ``chain`` gives in ``program`` (see
     :meth:`_Plain.resume`); ``program`` must agree with the stopped program on every
     statement that run executed (:func:`~pbrlang.synth.program.plain_equal_outside`).
     Then the result is exactly that of running ``program`` from the initial state.
+
+    The run goes on in a copy of ``stopped.world``; where the world cannot copy, in
+    ``restart()`` (the initial world of the same seed) after replaying ``stopped.log``:
+    the same state, since reset and skills are deterministic.
     """
-    world = stopped.world.copy()
-    r = _Plain(world, skills, alpha, horizon, fuel, False, cycles)
+    if stopped.log is None:
+        world, log = stopped.world.copy(), None
+    else:
+        if restart is None:
+            raise ValueError("resuming a run whose world cannot copy needs restart()")
+        world, log = restart(), list(stopped.log)
+        for f, args in log:
+            f(world, *args)
+        skills = _logging(skills, log)
+    start = time.perf_counter()
+    r = _Plain(world, skills, alpha, limits(horizon, fuel, budget, world, stopped.seconds), False, cycles)
     r.reward, r.steps, r.iterations = stopped.reward, stopped.steps, stopped.iterations
     try:
         r.resume(chain)
         status, hole = Status.FINISHED, None
     except _Halt as h:
         status, hole = h.status, h.hole
-    return Reduced(program, status, hole, r.reward, r.steps, world, r.iterations)
+    seconds = stopped.seconds + time.perf_counter() - start
+    return Reduced(program, status, hole, r.reward, r.steps, world, r.iterations, seconds, log)
+
+
+def _logging(skills: dict, log: list) -> dict:
+    """``skills`` with each skill call appended to ``log`` as ``(function, args)``
+    (a library procedure's calls too: its body calls through this table)."""
+    def logged(f):
+        def call(world, *args):
+            log.append((f, args))
+            return f(world, *args)
+        return call
+
+    return {name: f if type(f) is ProcedureSkill else logged(f) for name, f in skills.items()}
