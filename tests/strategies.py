@@ -92,11 +92,15 @@ def stmts(procs=(), annotations: bool = True, holes: bool = True, extended: bool
 
 
 @st.composite
-def programs(draw, annotations: bool = True, holes: bool = True, extended: bool = True) -> A.Program:
+def programs(draw, annotations: bool = True, holes: bool = True, extended: bool = True,
+             recursive: bool = False) -> A.Program:
+    """``recursive``: procedure bodies may call any procedure, themselves included."""
+    heads = [tuple(A.Param(f"o{j}", draw(st.none() | st.just("Marker"))) for j in range(draw(st.integers(0, 1))))
+             for _ in range(draw(st.integers(0, 2)))]
+    callable_ = tuple(A.ProcDef(f"proc{i}", params, ()) for i, params in enumerate(heads)) if recursive else ()
     procs: list[A.ProcDef] = []
-    for i in range(draw(st.integers(0, 2))):
-        params = tuple(A.Param(f"o{j}", draw(st.none() | st.just("Marker"))) for j in range(draw(st.integers(0, 1))))
-        body = tuple(draw(st.lists(stmts((), annotations, holes, extended, 6), max_size=3)))
+    for i, params in enumerate(heads):
+        body = tuple(draw(st.lists(stmts(callable_, annotations, holes, extended, 6), max_size=3)))
         procs.append(A.ProcDef(f"proc{i}", params, body))
     body = tuple(draw(st.lists(stmts(tuple(procs), annotations, holes, extended), min_size=1, max_size=4)))
     return A.Program(body=body, procedures=tuple(procs))

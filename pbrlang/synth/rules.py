@@ -374,12 +374,12 @@ class Reducer:
                 c = Act(c.name, c.args, self.state(), None)
             return c, END
         world = self.world
-        if self.steps >= self.cap:
+        f = self.skills[c.name]
+        if self.steps >= self.cap and type(f) is not ProcedureSkill:  # a procedure's budgets: call_procedure
             stop = self.limits.skill_stop(world, self.steps)
             if stop is not None:
                 self.status = stop
                 return c, END
-        f = self.skills[c.name]
         noop = self.noop_state if enumerated and pre is None else None
         if noop is not None:
             key, reward = noop(world), self.reward
@@ -598,7 +598,7 @@ def reduce(program: Program, world, skills, alpha, mask, horizon, fuel, cycles=N
         sig = OK
     status = Status.HOLE if sig == STOP else (r.status if sig == END else Status.FINISHED)
     new = Program(body, r.next_hole)
-    return Reduced(new, status, r.hole if sig == STOP else None, r.reward, r.steps, world)
+    return Reduced(new, status, r.hole if sig == STOP else None, r.reward, r.steps, world, r.iterations)
 
 
 class _Halt(Exception):
@@ -633,11 +633,11 @@ class _Plain:
                 if s.name == "return":
                     raise _Halt(Status.RETURNED)
                 world = self.world
-                if self.steps >= self.cap:
+                f = self.skills[s.name]
+                if self.steps >= self.cap and type(f) is not ProcedureSkill:
                     stop = self.limits.skill_stop(world, self.steps)
                     if stop is not None:
                         raise _Halt(stop)
-                f = self.skills[s.name]
                 if type(f) is ProcedureSkill:
                     self.bits = None
                     ended = call_procedure(self, f, s.args)

@@ -118,9 +118,117 @@ def test_deeply_nested_programs_compile(harvester):
     assert ref.steps > 0
 
 
-@settings(max_examples=250, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
-@given(programs(annotations=False), st.sampled_from(["karel-harvester", "karel-fourcorners", "karel-maze", "karel-topoff"]), st.integers(0, 50))
-def test_compiled_agrees_with_reference(prog, env_id, seed):
-    domain = make(env_id)
-    ref, fast = both(prog, domain, seed, Budget(horizon=200, fuel=300, max_depth=8))
+# ----- fuel for calls, simulator steps and seconds ------------------------------------------
+
+
+def expo(levels: int) -> str:
+    """Procedures that each call the next twice and never act: 2^levels calls."""
+    defs = "".join(f"def f{i}() {{ f{i + 1}(); f{i + 1}(); }}\n" for i in range(levels))
+    return defs + f"def f{levels}() {{ skip; }}\nf0();"
+
+
+def test_fuel_counts_procedure_calls(harvester):
+    ref, fast = both(expo(12), harvester, budget=Budget(fuel=1000))
     same(ref, fast)
+    assert ref.status is Status.FUEL and ref.iterations == 1000 and ref.steps == 0
+    assert "procedure calls" in ref.describe()
+    ref, fast = both(expo(40), harvester)  # 2^40 calls: the default fuel ends it at once
+    same(ref, fast)
+    assert ref.status is Status.FUEL and ref.iterations == Budget().resolve(harvester.horizon).fuel
+
+
+def test_calls_and_iterations_share_the_fuel(harvester):
+    src = "def f() { skip; } while (frontIsClear()) { f(); }"
+    ref, fast = both(src, harvester, budget=Budget(fuel=100))
+    same(ref, fast)
+    assert ref.status is Status.FUEL and ref.iterations == 100
+    assert isinstance(ref.node, A.While)  # 50 iterations and 50 calls; the 51st iteration has none left
+
+
+class TickWorld:
+    """A world whose skills run several simulator steps, as a controller skill does."""
+
+    def __init__(self):
+        self.done, self.sim_steps = False, 0
+
+    def copy(self):
+        new = TickWorld()
+        new.done, new.sim_steps = self.done, self.sim_steps
+        return new
+
+
+class TickDomain(__import__("pbrlang.domains.base", fromlist=["Domain"]).Domain):
+    """``go()`` runs 3 simulator steps, ``wait()`` one; ``clear()`` always holds."""
+
+    from pbrlang.lang.signature import PredicateSig, Signature, SkillSig
+
+    signature = Signature((), (PredicateSig("clear"),), (SkillSig("go"), SkillSig("wait")))
+    horizon = 100
+    STEPS = {"go": 3, "wait": 1}
+
+    def reset(self, seed):
+        return TickWorld()
+
+    def predicate(self, name):
+        return lambda world: True
+
+    def skill(self, name):
+        n = self.STEPS[name]
+
+        def run(world):
+            world.sim_steps += n
+            return 0.5
+
+        return run
+
+
+def test_sim_steps_budget_counts_the_worlds_steps():
+    ref, fast = both("while (clear()) { go(); wait(); }", TickDomain(), budget=Budget(sim_steps=10))
+    # go() to 3, wait() to 4, 7, 8, 11: the next wait() finds the budget spent
+    assert (ref.status, ref.steps, ref.sim_steps, ref.reward) == (Status.SIM_STEPS, 5, 11, 2.5)
+    assert (fast.status, fast.steps, fast.sim_steps, fast.reward) == (ref.status, 5, 11, 2.5)
+    assert fast.iterations == ref.iterations == 3 and fast.node is ref.node == A.Call("wait")
+    assert "11 steps" in ref.describe()
+
+
+def test_sim_steps_are_skill_calls_for_a_world_without_a_counter(harvester):
+    ref, fast = both("while (frontIsClear()) { turnLeft(); turnRight(); }", harvester, budget=Budget(sim_steps=7))
+    same(ref, fast)
+    assert ref.status is Status.SIM_STEPS and ref.steps == ref.sim_steps == 7
+    ref, fast = both("pickUp(marker); move();", harvester, budget=Budget(sim_steps=7))
+    same(ref, fast)
+    assert ref.status is Status.FINISHED and ref.sim_steps == 2
+
+
+@pytest.mark.parametrize("src", ["while (frontIsClear()) { turnLeft(); turnRight(); }",
+                                 "while (frontIsClear()) { if (not frontIsClear()) { move(); } }",
+                                 expo(40)])
+def test_seconds_budget_ends_a_run_in_time(harvester, src):
+    budget = Budget(horizon=10**12, fuel=10**12, seconds=0.05)
+    ref, fast = both(src, harvester, budget=budget)
+    for out in (ref, fast):
+        assert out.status is Status.SECONDS and 0.05 <= out.seconds < 2
+        assert "time budget" in out.describe()
+
+
+def test_a_run_reports_its_seconds(harvester):
+    ref, fast = both("pickUp(marker); move();", harvester)
+    assert 0 < ref.seconds < 1 and 0 < fast.seconds < 1
+
+
+def budgets():
+    """Budgets in the deterministic units (seconds are tested on their own above)."""
+    return st.builds(Budget, st.just(200) | st.integers(0, 200), st.just(300) | st.integers(0, 300),
+                     st.just(8) | st.integers(0, 8), st.none() | st.integers(0, 60))
+
+
+@settings(max_examples=250, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(programs(annotations=False, recursive=True),
+       st.sampled_from(["karel-harvester", "karel-fourcorners", "karel-maze", "karel-topoff"]), st.integers(0, 50),
+       budgets())
+def test_compiled_agrees_with_reference(prog, env_id, seed, budget):
+    """On random programs whose procedures call each other (recursion included), under
+    budgets in every unit."""
+    ref, fast = both(prog, make(env_id), seed, budget)
+    same(ref, fast)
+    assert ref.sim_steps == fast.sim_steps == ref.steps

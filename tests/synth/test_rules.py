@@ -1,16 +1,24 @@
 """Each synthesis rule on a small hand-built case, REDUCE's control rules, and Theorem 4.1."""
 
+import dataclasses
+import sys
+from pathlib import Path
+
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from pbrlang.domains.base import make
 from pbrlang.domains.karel.maps import load
+from pbrlang.lang import ast as A
 from pbrlang.lang.parser import parse
 from pbrlang.runtime.abstraction import Conjunction
-from pbrlang.runtime.outcome import Status
+from pbrlang.runtime.compiler import CompiledProgram
+from pbrlang.runtime.interpreter import run_reference
+from pbrlang.runtime.outcome import Budget, Status
 from pbrlang.synth import rules as R
 from pbrlang.synth.complete import PBRProg, SearchConfig
+from pbrlang.synth.library import Library
 from pbrlang.synth.program import Act, Hole, If, Program, Skip, While, from_ast
 
 DOMAIN = make("karel-fourcorners")
@@ -239,3 +247,129 @@ def test_soundness_theorem_4_1(sketch, env_id, choices, seed_index):
             return
         options = list(search.expansions(red.program, red.hole))
         prog = options[choice % len(options)]
+
+
+# ----- budgets: REDUCE stops where the interpreter stops -------------------------------------
+
+
+def with_procedures(src: str, domain, budget: Budget = Budget(), seed: int = 0, cycles: bool = False):
+    """``src``'s main body run by REDUCE and by the plain run, its procedures offered as a
+    library (§4.3), beside the interpreter and the compiled path on the whole program."""
+    prog = parse(src)
+    lib = Library(Path("."), {p.name: p for p in prog.procedures}, {p.name: p.name for p in prog.procedures})
+    sig = lib.signature(domain.signature)
+    skills = {s.name: domain.skill(s.name) for s in domain.signature.skills}
+    skills.update(lib.skills(sig))
+    body = from_ast(A.Program(body=prog.body), sig)
+    alpha, mask, b = domain.abstraction(), (1 << len(domain.signature.ground_predicates())) - 1, budget.resolve(domain.horizon)
+    keys = domain.cycle_keys() if cycles else None
+    red = R.reduce(body, domain.reset(seed), skills, alpha, mask, b.horizon, b.fuel, keys, budget=b)
+    plain = R.run_plain(body, domain.reset(seed), skills, alpha, mask, b.horizon, b.fuel, cycles=keys, budget=b)
+    ref = run_reference(prog, domain, seed, budget)
+    fast = CompiledProgram(prog, domain, budget).run_seed(seed)
+    return red, plain, ref, fast
+
+
+def agree(red, plain, ref, fast):
+    for out in (red, plain, fast):
+        assert (out.status, out.steps, out.iterations) == (ref.status, ref.steps, ref.iterations)
+        assert out.reward == pytest.approx(ref.reward, abs=1e-12)
+    return ref.status
+
+
+HARVESTER = make("karel-harvester")
+
+
+def test_reduce_stops_library_recursion_at_the_depth_limit():
+    """Recursion in a library procedure ends with ``depth`` (not Python's RecursionError)."""
+    limit = sys.getrecursionlimit()
+    for src in ["def spin(o: Marker) { spin(o); } spin(marker);",
+                "def ping(o: Marker) { pong(o); } def pong(o: Marker) { ping(o); } ping(marker);",
+                "def deep(o: Marker) { if (frontIsClear()) { while (frontIsClear()) { if (present(o)) { deep(o); }"
+                " else { deep(o); } } } } deep(marker);"]:
+        assert agree(*with_procedures(src, HARVESTER)) is Status.DEPTH
+    assert sys.getrecursionlimit() == limit
+
+
+def test_reduce_counts_library_calls_against_the_fuel():
+    expo = "".join(f"def f{i}() {{ f{i + 1}(); f{i + 1}(); }}\n" for i in range(40)) + "def f40() { skip; }\nf0();"
+    red, plain, ref, fast = with_procedures(expo, HARVESTER)
+    assert agree(red, plain, ref, fast) is Status.FUEL and ref.iterations == Budget().resolve(HARVESTER.horizon).fuel
+    loop = "def f() { skip; } while (frontIsClear()) { f(); }"
+    assert agree(*with_procedures(loop, HARVESTER, Budget(fuel=100))) is Status.FUEL
+
+
+@pytest.mark.parametrize("src, budget, status", [
+    ("while (frontIsClear()) { turnLeft(); turnRight(); }", Budget(sim_steps=7), Status.SIM_STEPS),
+    ("while (frontIsClear()) { turnLeft(); turnRight(); }", Budget(sim_steps=70, horizon=50), Status.HORIZON),
+    ("def t() { turnLeft(); turnRight(); } while (frontIsClear()) { t(); }", Budget(sim_steps=9), Status.SIM_STEPS),
+    ("def t() { turnLeft(); t(); } t();", Budget(max_depth=5), Status.DEPTH),
+    ("def t() { turnLeft(); turnRight(); } while (frontIsClear()) { t(); }", Budget(), Status.HORIZON),
+])
+def test_reduce_stops_with_the_interpreters_status(src, budget, status):
+    for cycles in (False, True):
+        assert agree(*with_procedures(src, HARVESTER, budget, cycles=cycles)) is status
+
+
+def test_reduce_reads_the_worlds_simulator_step_counter():
+    from tests.runtime.test_interpreter import TickDomain
+
+    red, plain, ref, fast = with_procedures("while (clear()) { go(); wait(); }", TickDomain(), Budget(sim_steps=10))
+    assert agree(red, plain, ref, fast) is Status.SIM_STEPS
+    assert red.world.sim_steps == plain.world.sim_steps == ref.sim_steps == 11
+
+
+def test_reduce_stops_on_the_time_budget():
+    budget = Budget(horizon=10**12, fuel=10**12, seconds=0.05)
+    for src in ["while (frontIsClear()) { turnLeft(); turnRight(); }",  # cycle skipping would jump to the horizon
+                "while (frontIsClear()) { if (not frontIsClear()) { move(); } }"]:
+        red, plain, ref, fast = with_procedures(src, HARVESTER, budget, cycles=True)
+        assert red.status is plain.status is ref.status is fast.status is Status.SECONDS
+        assert 0.05 <= plain.seconds < 2
+
+
+# ----- worlds that cannot copy: replay from reset ------------------------------------------------
+
+
+def search_result(task_file: str, candidates: int):
+    from pbrlang.synth import driver
+    from pbrlang.synth.task import load_task
+
+    task = load_task(Path(__file__).parents[2] / "tasks" / "karel" / task_file)
+    domain = make(task.env)
+    search = PBRProg(domain, driver.sketch_program(task.sketch, domain), driver.configure(task, domain, 0))
+    res = search.run(max_candidates=candidates)
+    stats = dataclasses.replace(res.stats, elapsed=0.0)
+    return res.status, res.program, res.train_reward, res.seeds_solved, stats
+
+
+@pytest.mark.parametrize("task_file, candidates", [("fourcorners.toml", 10**6), ("harvester.toml", 400)])
+def test_replay_from_reset_gives_the_results_of_copying(monkeypatch, task_file, candidates):
+    """EVAL resumes a child's run from its parent's state; where worlds cannot copy it
+    replays the parent's skill calls from reset instead: the same search, number for number."""
+    from pbrlang.domains.karel.world import KarelWorld
+    from pbrlang.synth import complete
+
+    copying = search_result(task_file, candidates)
+    replays = []
+
+    def counting(program, chain, stopped, *args, **kw):
+        replays.append(stopped.log is not None)
+        return R.resume_plain(program, chain, stopped, *args, **kw)
+
+    monkeypatch.setattr(KarelWorld, "copyable", False, raising=False)
+    monkeypatch.setattr(complete, "resume_plain", counting)
+    replaying = search_result(task_file, candidates)
+    assert replays and all(replays)
+    assert replaying == copying
+
+
+def test_resume_needs_restart_for_a_world_that_cannot_copy(monkeypatch):
+    from pbrlang.domains.karel.world import KarelWorld
+
+    monkeypatch.setattr(KarelWorld, "copyable", False, raising=False)
+    prog = from_ast(parse("move(); ??C1"), SIG)
+    stopped = R.run_plain(prog, DOMAIN.reset(0), SKILLS, DOMAIN.abstraction(), ALL, 100, 100)
+    assert stopped.log == [(SKILLS["move"], ())]
+    with pytest.raises(ValueError, match="restart"):
+        R.resume_plain(prog, [(prog.body, 1)], stopped, SKILLS, DOMAIN.abstraction(), 100, 100)
