@@ -143,7 +143,10 @@ def cmd_run(a: argparse.Namespace) -> int:
     domain = make_domain(a.env, parse_env_args(a.env_arg))
     loaded = load_checked(a.program, domain, a.lib)
     program = loaded.linked()
-    budget = Budget(horizon=a.horizon, fuel=a.fuel)
+    try:
+        budget = Budget(horizon=a.horizon, fuel=a.fuel, sim_steps=a.sim_steps, seconds=a.seconds)
+    except ValueError as e:
+        raise UsageError(str(e)) from None
     seeds = [a.seed] if a.seed is not None else list(range(a.first_seed, a.first_seed + a.seeds))
     if not seeds:
         raise UsageError("--seeds must be at least 1")
@@ -601,7 +604,10 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--seed", type=int, metavar="S", help="run the single seed S")
     r.add_argument("--first-seed", type=int, default=0, metavar="S", help="start the --seeds range at S")
     r.add_argument("--horizon", type=int, metavar="H", help="budget on skill calls per episode (default: the domain's)")
-    r.add_argument("--fuel", type=int, metavar="F", help="budget on loop iterations per episode (default 10 x horizon)")
+    r.add_argument("--fuel", type=int, metavar="F",
+                   help="budget on loop iterations and procedure calls per episode (default 10 x horizon)")
+    r.add_argument("--sim-steps", type=int, metavar="N", help="budget on simulator steps per episode (default: none)")
+    r.add_argument("--seconds", type=float, metavar="S", help="budget on wall-clock seconds per episode (default: none)")
     r.add_argument("--trace", action="store_true", help="print each step of the first episode")
     r.add_argument("--render", metavar="OUT.gif", help="write an animation of the first episode")
     r.add_argument("--json", action="store_true", help="print one JSON object instead of tables")

@@ -16,7 +16,7 @@ from typing import Callable, Iterable, Protocol
 from pbrlang.domains.base import Domain
 from pbrlang.lang import ast as A
 from pbrlang.runtime.compiler import CompiledProgram
-from pbrlang.runtime.outcome import Budget, Outcome, Status
+from pbrlang.runtime.outcome import BUDGET_STOPS, Budget, Outcome, Status
 
 
 @dataclass(frozen=True)
@@ -29,6 +29,10 @@ class EpisodeResult:
     where: str = ""
     extras: dict = field(default_factory=dict)
     """Domain-specific numbers (:meth:`~pbrlang.domains.base.Domain.episode_extras`)."""
+    sim_steps: int = 0
+    """Simulator steps (the world's counter; the skill calls for a world without one)."""
+    seconds: float = 0.0
+    """Wall-clock seconds of the run."""
 
 
 @dataclass
@@ -80,8 +84,24 @@ class Evaluation:
         return {k: statistics.fmean(e.extras.get(k, 0.0) for e in self.episodes) for k in keys}
 
     @property
+    def total_sim_steps(self) -> int:
+        return sum(e.sim_steps for e in self.episodes)
+
+    @property
+    def max_seconds(self) -> float:
+        """The longest episode's wall-clock seconds."""
+        return max((e.seconds for e in self.episodes), default=0.0)
+
+    @property
     def budget_stops(self) -> int:
         return sum(e.status.is_budget for e in self.episodes)
+
+    @property
+    def budget_stops_by(self) -> dict[str, int]:
+        """Budget stops per budget that ran out (``horizon``, ``sim_steps``, ``seconds``,
+        ``fuel``, ``depth``), only those that happened, in that order."""
+        counts = self.statuses
+        return {s.value: counts[s.value] for s in BUDGET_STOPS if counts[s.value]}
 
     def summary(self) -> dict:
         return {
@@ -93,7 +113,9 @@ class Evaluation:
             "success_rate": self.success_rate,
             "mean_steps": self.mean_steps,
             "total_steps": self.total_steps,
+            "total_sim_steps": self.total_sim_steps,
             "budget_stops": self.budget_stops,
+            "budget_stops_by": self.budget_stops_by,
             "statuses": dict(sorted(self.statuses.items())),
             **{f"mean_{k}": v for k, v in self.extras.items()},
         }
@@ -102,7 +124,7 @@ class Evaluation:
 def episode_result(domain: Domain, seed: int, out: Outcome) -> EpisodeResult:
     return EpisodeResult(
         seed, out.reward, out.steps, out.status, domain.is_success(out.world, out.reward), out.where(),
-        domain.episode_extras(out.world),
+        domain.episode_extras(out.world), out.sim_steps, out.seconds,
     )
 
 

@@ -12,6 +12,7 @@ limit.  Each stop is reported with the status named after its budget.
 from __future__ import annotations
 
 import enum
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -61,6 +62,14 @@ class Budget:
     one per skill call for a world without the counter); default: no limit."""
     seconds: float | None = None
     """Most wall-clock seconds per episode; default: no limit."""
+
+    def __post_init__(self) -> None:
+        for name in ("horizon", "fuel", "max_depth", "sim_steps"):
+            v = getattr(self, name)
+            if v is not None and (not isinstance(v, int) or v < 0):
+                raise ValueError(f"budget {name} must be a whole number >= 0, not {v!r}")
+        if self.seconds is not None and not 0 <= self.seconds < math.inf:  # nan fails too
+            raise ValueError(f"budget seconds must be a finite number >= 0, not {self.seconds!r}")
 
     def resolve(self, domain_horizon: int) -> "Budget":
         h = self.horizon if self.horizon is not None else domain_horizon

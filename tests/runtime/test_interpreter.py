@@ -232,3 +232,16 @@ def test_compiled_agrees_with_reference(prog, env_id, seed, budget):
     ref, fast = both(prog, make(env_id), seed, budget)
     same(ref, fast)
     assert ref.sim_steps == fast.sim_steps == ref.steps
+
+
+def test_an_evaluation_counts_budget_stops_by_unit(harvester):
+    from pbrlang.runtime.evaluate import SerialEvaluator
+
+    prog = parse("while (frontIsClear()) { turnLeft(); turnRight(); }")
+    ev = SerialEvaluator().evaluate(prog, harvester, range(3), Budget(sim_steps=5))
+    assert ev.budget_stops == 3 and ev.budget_stops_by == {"sim_steps": 3}
+    assert ev.total_sim_steps == 15 and [e.sim_steps for e in ev.episodes] == [5, 5, 5]
+    summary = ev.summary()
+    assert summary["budget_stops_by"] == {"sim_steps": 3} and summary["total_sim_steps"] == 15
+    ev = SerialEvaluator().evaluate(parse("def f() { f(); } f();"), harvester, range(2), Budget(max_depth=3))
+    assert ev.budget_stops_by == {"depth": 2} and 0 < ev.max_seconds < 1
