@@ -23,6 +23,8 @@ from pbrlang.lang import ast as A
 from pbrlang.runtime.outcome import Budget, Outcome, Status
 
 _OUTLINE_DEPTH = 12
+_clock = time.perf_counter
+_FINISHED = Status.FINISHED
 
 
 class _Stop(Exception):
@@ -177,6 +179,8 @@ class CompiledProgram:
         self.program = program
         self.domain = domain
         self.budget = budget.resolve(domain.horizon)
+        self._counted = self.budget.sim_steps is not None
+        self._seconds = self.budget.seconds
         self._variants: dict[bool, tuple[Callable, dict]] = {}
         self._main, self._namespace = self._variant(False)
 
@@ -197,7 +201,7 @@ class CompiledProgram:
             _D=b.max_depth,
             _S=b.sim_steps,
             _T=None,
-            _clock=time.perf_counter,
+            _clock=_clock,
             **{f"_{s.name}": s for s in Status},
         )
         exec(compile(source, f"<pbr:{id(self.program):x}>", "exec"), namespace)
@@ -206,16 +210,26 @@ class CompiledProgram:
 
     def run(self, world: World) -> Outcome:
         main, namespace = self._main, self._namespace
-        if self.budget.sim_steps is not None and hasattr(world, "sim_steps"):
+        if self._counted and hasattr(world, "sim_steps"):
             main, namespace = self._variant(True)
-        start = time.perf_counter()
-        if self.budget.seconds is not None:
-            namespace["_T"] = start + self.budget.seconds
+        if self._seconds is not None:
+            return self._timed(main, namespace, world)
         try:
             n, it, r = main(world, 0, 0, 0.0, 0)
         except _Stop as stop:
-            return Outcome(stop.status, stop.r, stop.n, stop.it, world, stop.node, seconds=time.perf_counter() - start)
-        return Outcome(Status.FINISHED, r, n, it, world, seconds=time.perf_counter() - start)
+            return Outcome(stop.status, stop.r, stop.n, stop.it, world, stop.node)
+        return Outcome(_FINISHED, r, n, it, world)
+
+    def _timed(self, main: Callable, namespace: dict, world: World) -> Outcome:
+        """A run under a seconds budget, which alone reads the clock (a read costs as
+        much as several skill calls on a grid world)."""
+        start = _clock()
+        namespace["_T"] = start + self._seconds
+        try:
+            n, it, r = main(world, 0, 0, 0.0, 0)
+        except _Stop as stop:
+            return Outcome(stop.status, stop.r, stop.n, stop.it, world, stop.node, None, _clock() - start)
+        return Outcome(_FINISHED, r, n, it, world, None, None, _clock() - start)
 
     def run_seed(self, seed: int) -> Outcome:
         return self.run(self.domain.reset(seed))

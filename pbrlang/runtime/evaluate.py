@@ -31,8 +31,8 @@ class EpisodeResult:
     """Domain-specific numbers (:meth:`~pbrlang.domains.base.Domain.episode_extras`)."""
     sim_steps: int = 0
     """Simulator steps (the world's counter; the skill calls for a world without one)."""
-    seconds: float = 0.0
-    """Wall-clock seconds of the run."""
+    seconds: float | None = None
+    """Wall-clock seconds of the run, measured only under a ``seconds`` budget."""
 
 
 @dataclass
@@ -86,11 +86,6 @@ class Evaluation:
     @property
     def total_sim_steps(self) -> int:
         return sum(e.sim_steps for e in self.episodes)
-
-    @property
-    def max_seconds(self) -> float:
-        """The longest episode's wall-clock seconds."""
-        return max((e.seconds for e in self.episodes), default=0.0)
 
     @property
     def budget_stops(self) -> int:

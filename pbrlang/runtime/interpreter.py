@@ -80,8 +80,8 @@ class Interpreter:
         self.steps = 0
         self.iterations = 0
         self.reward = 0.0
-        start = time.perf_counter()
-        self.deadline = None if self.budget.seconds is None else start + self.budget.seconds
+        start = time.perf_counter() if self.budget.seconds is not None else None
+        self.deadline = None if start is None else start + self.budget.seconds
         self.trace: list[TraceStep] | None = [] if trace else None
         if (trace or on_stmt is not None) and self._alpha is None:
             self._alpha = self.domain.abstraction()
@@ -96,8 +96,8 @@ class Interpreter:
             status, node = stop.status, stop.node
         finally:
             sys.setrecursionlimit(old_limit)
-        return Outcome(status, self.reward, self.steps, self.iterations, world, node, self.trace,
-                       time.perf_counter() - start)
+        seconds = None if start is None else time.perf_counter() - start
+        return Outcome(status, self.reward, self.steps, self.iterations, world, node, self.trace, seconds)
 
     # -- semantics ---------------------------------------------------------------
     def cond(self, c: A.Cond, env: dict[str, str]) -> bool:

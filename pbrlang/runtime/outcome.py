@@ -103,8 +103,8 @@ class Outcome:
     node: A.Stmt | None = None
     """Where the run stopped: the hole, or the statement whose budget ran out."""
     trace: list[TraceStep] | None = field(default=None, repr=False)
-    seconds: float = 0.0
-    """Wall-clock seconds the run took."""
+    seconds: float | None = None
+    """Wall-clock seconds the run took, measured only under a ``seconds`` budget."""
 
     @property
     def sim_steps(self) -> int:

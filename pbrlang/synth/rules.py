@@ -201,17 +201,17 @@ def call_procedure(run, proc: ProcedureSkill, args: tuple) -> Status | None:
 
 
 class Limits:
-    """One run's budget (:class:`~pbrlang.runtime.outcome.Budget`, resolved) in the form
+    """One run's budget (a resolved :class:`~pbrlang.runtime.outcome.Budget`) in the form
     the hot loops test: a skill call needs only ``steps >= cap`` and a loop iteration
     only ``iterations >= fcap`` to know no budget is near; past them, :meth:`skill_stop`
     and :meth:`spend` check every unit in the interpreter's order.  Simulator steps are
     the world's counter, or the skill calls for a world without one."""
 
-    __slots__ = ("horizon", "fuel", "max_depth", "sim_steps", "counter", "deadline", "cap", "fcap")
+    __slots__ = ("horizon", "fuel", "max_depth", "sim_steps", "counter", "seconds", "deadline", "cap", "fcap")
 
-    def __init__(self, budget: Budget, world, spent_seconds: float = 0.0):
-        self.horizon, self.fuel, self.max_depth = budget.horizon, budget.fuel, budget.max_depth
-        self.sim_steps = budget.sim_steps
+    def __init__(self, horizon: int, fuel: int, budget: Budget, world, spent_seconds: float = 0.0):
+        self.horizon, self.fuel, self.max_depth = horizon, fuel, budget.max_depth
+        self.sim_steps, self.seconds = budget.sim_steps, budget.seconds
         self.counter = hasattr(world, "sim_steps")
         self.deadline = None if budget.seconds is None else time.perf_counter() + budget.seconds - spent_seconds
         cap = self.horizon
@@ -225,6 +225,11 @@ class Limits:
         """Whether ``cap`` alone bounds the skill calls (no counter, no clock), as
         :class:`CycleWatch` needs to skip rounds of a loop."""
         return self.deadline is None and not (self.counter and self.sim_steps is not None)
+
+    def elapsed(self) -> float:
+        """Seconds the run has taken (resumed ones: with their prefix); 0.0 untimed, as
+        the clock is read only under a ``seconds`` budget."""
+        return 0.0 if self.deadline is None else time.perf_counter() - self.deadline + self.seconds
 
     def skill_stop(self, world, steps: int) -> Status | None:
         """The budget that stops a skill call after ``steps`` calls, if any."""
@@ -568,11 +573,13 @@ class Reduced:
         return self.hole is not None
 
 
+_NO_BUDGET = Budget()
+
+
 def limits(horizon: int, fuel: int, budget: Budget | None, world, spent_seconds: float = 0.0) -> Limits:
     """The run's :class:`Limits`: ``horizon`` and ``fuel``, and ``budget``'s other units
     (simulator steps, seconds, depth; by default none but the depth limit)."""
-    b = budget or Budget()
-    return Limits(Budget(horizon, fuel, b.max_depth, b.sim_steps, b.seconds), world, spent_seconds)
+    return Limits(horizon, fuel, budget or _NO_BUDGET, world, spent_seconds)
 
 
 def reduce(program: Program, world, skills, alpha, mask, horizon, fuel, cycles=None, noop_state=None,
@@ -705,14 +712,14 @@ def run_plain(program: Program, world, skills, alpha, mask, horizon, fuel, trans
     log = None if can_copy(world) else []
     if log is not None:
         skills = _logging(skills, log)
-    start = time.perf_counter()
-    r = _Plain(world, skills, alpha, limits(horizon, fuel, budget, world), transparent, cycles)
+    lim = limits(horizon, fuel, budget, world)
+    r = _Plain(world, skills, alpha, lim, transparent, cycles)
     try:
         r.seq(program.body)
         status, hole = Status.FINISHED, None
     except _Halt as h:
         status, hole = h.status, h.hole
-    return Reduced(program, status, hole, r.reward, r.steps, world, r.iterations, time.perf_counter() - start, log)
+    return Reduced(program, status, hole, r.reward, r.steps, world, r.iterations, lim.elapsed(), log)
 
 
 def resume_plain(program: Program, chain: list, stopped: Reduced, skills, alpha, horizon, fuel, cycles=None,
@@ -737,16 +744,15 @@ def resume_plain(program: Program, chain: list, stopped: Reduced, skills, alpha,
         for f, args in log:
             f(world, *args)
         skills = _logging(skills, log)
-    start = time.perf_counter()
-    r = _Plain(world, skills, alpha, limits(horizon, fuel, budget, world, stopped.seconds), False, cycles)
+    lim = limits(horizon, fuel, budget, world, stopped.seconds)
+    r = _Plain(world, skills, alpha, lim, False, cycles)
     r.reward, r.steps, r.iterations = stopped.reward, stopped.steps, stopped.iterations
     try:
         r.resume(chain)
         status, hole = Status.FINISHED, None
     except _Halt as h:
         status, hole = h.status, h.hole
-    seconds = stopped.seconds + time.perf_counter() - start
-    return Reduced(program, status, hole, r.reward, r.steps, world, r.iterations, seconds, log)
+    return Reduced(program, status, hole, r.reward, r.steps, world, r.iterations, lim.elapsed(), log)
 
 
 def _logging(skills: dict, log: list) -> dict:

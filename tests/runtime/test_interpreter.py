@@ -211,9 +211,11 @@ def test_seconds_budget_ends_a_run_in_time(harvester, src):
         assert "time budget" in out.describe()
 
 
-def test_a_run_reports_its_seconds(harvester):
+def test_a_run_reports_its_seconds_under_a_time_budget(harvester):
+    ref, fast = both("pickUp(marker); move();", harvester, budget=Budget(seconds=5))
+    assert ref.status is fast.status is Status.FINISHED and 0 < ref.seconds < 1 and 0 < fast.seconds < 1
     ref, fast = both("pickUp(marker); move();", harvester)
-    assert 0 < ref.seconds < 1 and 0 < fast.seconds < 1
+    assert ref.seconds is fast.seconds is None  # no clock reads without a time budget
 
 
 def budgets():
@@ -244,4 +246,4 @@ def test_an_evaluation_counts_budget_stops_by_unit(harvester):
     summary = ev.summary()
     assert summary["budget_stops_by"] == {"sim_steps": 3} and summary["total_sim_steps"] == 15
     ev = SerialEvaluator().evaluate(parse("def f() { f(); } f();"), harvester, range(2), Budget(max_depth=3))
-    assert ev.budget_stops_by == {"depth": 2} and 0 < ev.max_seconds < 1
+    assert ev.budget_stops_by == {"depth": 2}
