@@ -466,6 +466,7 @@ def synthesize(
         "eval_reward": ev.mean_reward,
         "eval_std": ev.std_reward,
         "eval_success_rate": ev.success_rate,
+        "eval_budget_stops": ev.budget_stops_by,
         **{f"eval_{k}": v for k, v in ev.extras.items()},
         "lambda": task.lam,
         "workers": workers,

@@ -291,6 +291,23 @@ def test_reduce_stops_library_recursion_at_the_depth_limit():
     assert sys.getrecursionlimit() == limit
 
 
+def test_synthesis_offered_recursive_procedures_searches_on(tmp_path):
+    """``synth --lib`` with ``spin`` and ``ping``/``pong``: their calls stop at the depth limit."""
+    from pbrlang.synth import driver
+    from pbrlang.synth.task import load_task
+
+    (tmp_path / "lib").mkdir()
+    (tmp_path / "lib" / "spin.pbr").write_text("def spin(o: Marker) { spin(o); }\n")
+    (tmp_path / "lib" / "ping.pbr").write_text("def ping(o: Marker) { pong(o); }\ndef pong(o: Marker) { ping(o); }\n")
+    (tmp_path / "t.toml").write_text(
+        'env = "karel-cleanhouse"\nlibrary = "lib"\nsketch = "??C"\neval_seeds = 3\nout_dir = "out"\n'
+        'actions = ["move", "turnLeft", "spin(marker)", "ping(marker)"]\nmax_candidates = 150\n')
+    task = load_task(tmp_path / "t.toml")
+    s = driver.synthesize(task, make(task.env), task.sketch, 0, method="prog", workers=1)
+    assert s.record["status"] == "budget" and s.record["candidates"] >= 150
+    assert set(s.record["eval_budget_stops"]) <= {st.value for st in Status if st.is_budget}
+
+
 def test_reduce_counts_library_calls_against_the_fuel():
     expo = "".join(f"def f{i}() {{ f{i + 1}(); f{i + 1}(); }}\n" for i in range(40)) + "def f40() { skip; }\nf0();"
     red, plain, ref, fast = with_procedures(expo, HARVESTER)
