@@ -4,9 +4,9 @@ Same semantics as :mod:`pbrlang.runtime.interpreter` (tests check they agree on
 random programs), several times faster: every predicate and skill is a direct
 call of the domain's function, the step, iteration and reward counters are
 local variables, and budgets are plain comparisons; a budget the run does not
-set (simulator steps, seconds) costs nothing, its check is not generated.  Stops (hole, budget,
-episode end, ``return`` in the main body) raise one exception carrying the
-counters.
+set (simulator steps, seconds) costs nothing, as its check is not generated.
+Stops (hole, budget, episode end, ``return`` in the main body) raise one
+exception carrying the counters.
 
 CPython limits how deeply blocks and indentation may nest, so statements nested
 more than ``_OUTLINE_DEPTH`` levels are moved into helper functions of their own;
