@@ -20,6 +20,7 @@ from pbrlang.synth import rules as R
 from pbrlang.synth.complete import PBRProg, SearchConfig
 from pbrlang.synth.library import Library
 from pbrlang.synth.program import Act, Hole, If, Program, Skip, While, from_ast
+from tests.strategies import programs
 
 DOMAIN = make("karel-fourcorners")
 SIG = DOMAIN.signature
@@ -390,3 +391,25 @@ def test_resume_needs_restart_for_a_world_that_cannot_copy(monkeypatch):
     assert stopped.log == [(SKILLS["move"], ())]
     with pytest.raises(ValueError, match="restart"):
         R.resume_plain(prog, [(prog.body, 1)], stopped, SKILLS, DOMAIN.abstraction(), 100, 100)
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(programs(annotations=False, holes=False, extended=False, recursive=True), st.integers(0, 20),
+       st.builds(Budget, st.integers(0, 200), st.integers(0, 300), st.integers(0, 8), st.none() | st.integers(0, 60)))
+def test_plain_runs_agree_with_the_interpreter_under_every_budget(prog, seed, budget):
+    """EVAL's plain runs (library procedures included, recursive ones too) stop where the
+    interpreter stops, with the same status and counts."""
+    typed = A.Program(prog.body, tuple(dataclasses.replace(p, params=tuple(dataclasses.replace(x, type="Marker")
+                                                                              for x in p.params))
+                                       for p in prog.procedures))
+    lib = Library(Path("."), {p.name: p for p in typed.procedures}, {p.name: p.name for p in typed.procedures})
+    sig = lib.signature(HARVESTER.signature)
+    skills = {s.name: HARVESTER.skill(s.name) for s in HARVESTER.signature.skills}
+    skills.update(lib.skills(sig))
+    b = budget.resolve(HARVESTER.horizon)
+    plain = R.run_plain(from_ast(A.Program(body=typed.body), sig), HARVESTER.reset(seed), skills,
+                        HARVESTER.abstraction(), 0b1111, b.horizon, b.fuel, budget=b)
+    ref = run_reference(typed, HARVESTER, seed, budget)
+    assert (plain.status, plain.steps, plain.iterations) == (ref.status, ref.steps, ref.iterations)
+    assert plain.reward == pytest.approx(ref.reward, abs=1e-12)
+    assert plain.world.snapshot() == ref.world.snapshot()
