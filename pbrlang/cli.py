@@ -144,7 +144,7 @@ def cmd_run(a: argparse.Namespace) -> int:
     loaded = load_checked(a.program, domain, a.lib)
     program = loaded.linked()
     try:
-        budget = Budget(horizon=a.horizon, fuel=a.fuel, sim_steps=a.sim_steps, seconds=a.seconds)
+        budget = Budget(horizon=a.horizon, fuel=a.fuel, sim_steps=a.sim_steps, seconds=a.seconds).checked()
     except ValueError as e:
         raise UsageError(str(e)) from None
     seeds = [a.seed] if a.seed is not None else list(range(a.first_seed, a.first_seed + a.seeds))

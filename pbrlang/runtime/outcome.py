@@ -63,13 +63,16 @@ class Budget:
     seconds: float | None = None
     """Most wall-clock seconds per episode; default: no limit."""
 
-    def __post_init__(self) -> None:
+    def checked(self) -> "Budget":
+        """This budget, if every limit is possible; else ValueError saying which is not.
+        (Any limit stops a run; a negative one at once, a ``nan`` of seconds never.)"""
         for name in ("horizon", "fuel", "max_depth", "sim_steps"):
             v = getattr(self, name)
             if v is not None and (not isinstance(v, int) or v < 0):
                 raise ValueError(f"budget {name} must be a whole number >= 0, not {v!r}")
         if self.seconds is not None and not 0 <= self.seconds < math.inf:  # nan fails too
             raise ValueError(f"budget seconds must be a finite number >= 0, not {self.seconds!r}")
+        return self
 
     def resolve(self, domain_horizon: int) -> "Budget":
         h = self.horizon if self.horizon is not None else domain_horizon

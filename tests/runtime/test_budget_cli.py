@@ -31,17 +31,19 @@ def test_run_takes_simulator_step_and_time_budgets(tmp_path):
     assert episode["status"] == "seconds"
 
 
-@pytest.mark.parametrize("flag, value", [("--seconds", "nan"), ("--seconds", "-1"), ("--seconds", "inf"),
-                                         ("--sim-steps", "-3"), ("--horizon", "-1")])
+@pytest.mark.parametrize("flag, value", [("--seconds", "nan"), ("--seconds", "inf"), ("--sim-steps", "-3")])
 def test_impossible_budgets_are_refused(tmp_path, flag, value):
     prog = tmp_path / "p.pbr"
     prog.write_text("move();\n")
     assert_clean_error(pbr("run", prog, "--env", "karel-cleanhouse", flag, value), "budget")
 
 
-def test_budget_validates_its_units():
+def test_budget_checks_its_units():
     with pytest.raises(ValueError, match="seconds"):
-        Budget(seconds=float("nan"))
+        Budget(seconds=float("nan")).checked()
+    with pytest.raises(ValueError, match="seconds"):
+        Budget(seconds=-1.0).checked()
     with pytest.raises(ValueError, match="fuel"):
-        Budget(fuel=-1)
+        Budget(fuel=-1).checked()
+    assert Budget(horizon=0, sim_steps=0, seconds=0.0).checked() == Budget(0, None, 64, 0, 0.0)
     assert Budget(sim_steps=5, seconds=1.5).resolve(100) == Budget(100, 1000, 64, 5, 1.5)
