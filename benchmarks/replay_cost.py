@@ -53,7 +53,8 @@ def main() -> None:
     complete.resume_plain = counting
     print(f"# {platform.python_implementation()} {platform.python_version()} on {platform.machine()}, one core, "
           f"at most {a.candidates} candidates, median of {a.repeats}")
-    print("| task | candidates | copy: search s | replay: search s | replay / copy | skill calls replayed | same result |")
+    print("| task | candidates | copy: search s | replay: search s | replay / copy | skill calls replayed "
+          "| same result |")
     print("|---|---:|---:|---:|---:|---:|---|")
     for name in a.tasks:
         times = {True: [], False: []}

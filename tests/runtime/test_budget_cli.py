@@ -10,7 +10,8 @@ from tests.cli.test_cli import assert_clean_error, pbr
 
 def test_calls_that_never_act_stop_on_fuel(tmp_path):
     prog = tmp_path / "expo.pbr"
-    prog.write_text("".join(f"def f{i}() {{ f{i + 1}(); f{i + 1}(); }}\n" for i in range(40)) + "def f40() { skip; }\nf0();\n")
+    defs = "".join(f"def f{i}() {{ f{i + 1}(); f{i + 1}(); }}\n" for i in range(40))
+    prog.write_text(defs + "def f40() { skip; }\nf0();\n")
     r = pbr("run", prog, "--env", "karel-cleanhouse", "--seeds", "1", "--json", "--no-episodes")
     assert r.returncode == 0, r.stderr
     rec = json.loads(r.stdout)

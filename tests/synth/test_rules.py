@@ -262,7 +262,8 @@ def with_procedures(src: str, domain, budget: Budget = Budget(), seed: int = 0, 
     skills = {s.name: domain.skill(s.name) for s in domain.signature.skills}
     skills.update(lib.skills(sig))
     body = from_ast(A.Program(body=prog.body), sig)
-    alpha, mask, b = domain.abstraction(), (1 << len(domain.signature.ground_predicates())) - 1, budget.resolve(domain.horizon)
+    alpha, mask = domain.abstraction(), (1 << len(domain.signature.ground_predicates())) - 1
+    b = budget.resolve(domain.horizon)
     keys = domain.cycle_keys() if cycles else None
     red = R.reduce(body, domain.reset(seed), skills, alpha, mask, b.horizon, b.fuel, keys, budget=b)
     plain = R.run_plain(body, domain.reset(seed), skills, alpha, mask, b.horizon, b.fuel, cycles=keys, budget=b)
