@@ -5,8 +5,8 @@ A *domain* is one task (paper §3: an MDP plus a DSL signature).  It publishes a
 :class:`World` for a seed, and exposes its predicates and skills as plain
 functions ``f(world, *objects)``.  Predicates return ``bool`` and must not change
 the world; skills perform one or more simulator steps and return the reward of
-the call.  Both are deterministic functions of the world's state, and ``reset``
-of the seed, so that runs, copies and replays agree.  What a world must offer is
+the call.  Both depend on the world's state alone, and ``reset`` on the seed
+alone, so that runs, copies and replays agree.  What a world must offer is
 the :class:`World` protocol.
 
 Domains are registered by id with a lazy ``"module:attr"`` entry point so that
@@ -34,7 +34,8 @@ class World(Protocol):
       run stops there with status ``terminated``.
     - ``copy()``: an independent world in the same state, whose future is exactly the
       original's under the same skill calls.  The synthesizer resumes a child
-      program's run from a copy of its parent's (EVAL, complete.py).
+      program's run from a copy of its parent's (EVAL, complete.py).  Not needed
+      where the class sets ``copyable = False`` (below).
 
     Optional (read with :func:`sim_steps` and :func:`can_copy`):
 
