@@ -168,7 +168,10 @@ def cmd_run(a: argparse.Namespace) -> int:
     domain = make_domain(a.env, env_args)
     loaded = load_checked(a.program, domain, a.lib)
     program = loaded.linked()
-    budget = Budget(horizon=a.horizon, fuel=a.fuel)
+    try:
+        budget = Budget(horizon=a.horizon, fuel=a.fuel, sim_steps=a.sim_steps, seconds=a.seconds).checked()
+    except ValueError as e:
+        raise UsageError(str(e)) from None
 
     traced = _traced_episode(program, domain, seeds[0], budget, render is not None) if a.trace or render else None
 
@@ -919,7 +922,10 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--seed", type=int, metavar="S", help="run the single seed S")
     r.add_argument("--first-seed", type=int, default=0, metavar="S", help="start the --seeds range at S")
     r.add_argument("--horizon", type=int, metavar="H", help="budget on skill calls per episode (default: the domain's)")
-    r.add_argument("--fuel", type=int, metavar="F", help="budget on loop iterations per episode (default 10 x horizon)")
+    r.add_argument("--fuel", type=int, metavar="F",
+                   help="budget on loop iterations and procedure calls per episode (default 10 x horizon)")
+    r.add_argument("--sim-steps", type=int, metavar="N", help="budget on simulator steps per episode (default: none)")
+    r.add_argument("--seconds", type=float, metavar="S", help="budget on wall-clock seconds per episode (default: none)")
     r.add_argument("--trace", action="store_true", help="print each step of the first episode")
     r.add_argument("--render", metavar="OUT.gif",
                    help="write an animation of the first episode: .gif, .png (animated PNG) or .mp4 (with ffmpeg)")

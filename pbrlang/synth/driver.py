@@ -472,6 +472,7 @@ def synthesize(
         "eval_reward": ev.mean_reward if ev is not None else None,
         "eval_std": ev.std_reward if ev is not None else None,
         "eval_success_rate": ev.success_rate if ev is not None else None,
+        "eval_budget_stops": ev.budget_stops_by if ev is not None else None,
         **({f"eval_{k}": v for k, v in ev.extras.items()} if ev is not None else {}),
         "lambda": task.lam,
         "workers": workers,
