@@ -97,12 +97,17 @@ def test_badly_declared_functions_are_refused_with_their_names():
         GymnasiumDomain("CliffWalking-v1", predicates=[lambda w: True], skills=[lake.moveUp])
 
 
-def test_the_examples_task_file_and_program_fit_its_domain():
+def test_the_examples_task_file_and_program_fit_its_domain(monkeypatch):
+    from pbrlang.domains import base
     from pbrlang.lang.loader import load
     from pbrlang.runtime.evaluate import SerialEvaluator
     from pbrlang.synth.task import check_task, load_task
 
     here = Path(lake.__file__).parent
+    base.registered()
+    monkeypatch.syspath_prepend(str(here))
+    monkeypatch.setattr(base, "_REGISTRY", dict(base._REGISTRY))
+    lake.register_domains()  # as the installed plugin's entry point does: the task file names it
     task = load_task(here / "frozenlake.toml")
     check_task(task, lake.make_domain(**task.env_args).signature)
     program = load(here / "frozenlake.pbr").linked()
