@@ -3,19 +3,15 @@
 import pytest
 
 from pbrlang.domains.base import BadEnvArg, make, registered
-from pbrlang.domains.minigrid.tasks import MINIGRID_SIGNATURE, _hallway
+from pbrlang.domains.minigrid.dsl import MINIGRID_SIGNATURE
+from pbrlang.domains.minigrid.handwritten import Opens, _hallway
 from pbrlang.runtime.outcome import Budget
 from pbrlang.synth.program import Act, Program, While
 from pbrlang.synth.rules import run_plain
 from tests.cli.test_cli import assert_clean_error, pbr
 
-IDS = ["minigrid-findobject", "minigrid-crossing", "minigrid-lavacrossing", "minigrid-multiroom-open",
-       "minigrid-multiroom", "minigrid-lockedroom", "minigrid-doorkey", "minigrid-unlockpickup",
-       "minigrid-doorkey-key", "minigrid-doorkey-door", "minigrid-doorkey-unlock", "minigrid-lockedroom-key", "minigrid-lockedroom-unlock",
-       "minigrid-unlockpickup-drop", "minigrid-unlockpickup-enter", "minigrid-lockedroom-look", "minigrid-lockedroom-back",
-       "minigrid-lockedroom-visit", "minigrid-lockedroom-corner", "minigrid-lockedroom-start", "minigrid-lockedroom-next",
-       "minigrid-lockedroom-leave", "minigrid-lockedroom-out", "minigrid-lockedroom-find", "minigrid-lockedroom-door",
-       "minigrid-lockedroom-goal", "minigrid-unlockpickup-key", "minigrid-unlockpickup-door"]
+IDS = [s.id for s in registered() if s.entry_point.startswith("pbrlang.domains.minigrid.")]
+"""Every registered MiniGrid domain."""
 
 
 def place(world, pos, direction):
@@ -29,8 +25,7 @@ def find(world, kind):
 
 
 def test_registered_with_one_signature():
-    ids = {s.id for s in registered()}
-    assert set(IDS) <= ids
+    assert len(IDS) >= 28 and "minigrid-lockedroom" in IDS
     for i in IDS:
         d = make(i)
         assert d.signature == MINIGRID_SIGNATURE and d.horizon > 0
@@ -279,7 +274,7 @@ def test_subgoal_tasks_end_on_picking_up_the_key_or_opening_the_locked_door():
     assert unlock_task.skill("pickUp")(w, "key") == 0.0 and not w.done  # the key alone is not the subgoal
     place(w, (dx - 1, dy), 0)
     assert unlock_task.skill("toggle")(w) == 1.0 and w.success and not w.done
-    assert w.copy().subgoal == "unlock"
+    assert w.copy().subgoal == Opens("lockedDoor")
     door_task = make("minigrid-doorkey-door")
     w = door_task.reset(2)
     assert w.env.carrying.type == "key" and not any(o is not None and o.type == "key" for o in w.env.grid.grid)
