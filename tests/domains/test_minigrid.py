@@ -202,6 +202,37 @@ def test_bad_env_args():
     assert_clean_error(pbr("envs", "--show", "minigrid-doorkey", "--env-arg", "color=3"), "unknown env arg 'color'")
 
 
+def test_grid_sizes_are_bounded_with_the_allowed_range_named(tmp_path):
+    """A huge size used to end in a MemoryError (MiniGrid allocates the grid), a small
+    or even one in an AssertionError or a hang deep in MiniGrid's layout code."""
+    for task, args, fragment in (("minigrid-findobject", {"size": 100000}, "size = 4..64"),
+                                 ("minigrid-findobject", {"size": 3}, "size = 4..64"),
+                                 ("minigrid-crossing", {"size": 8}, "size = 5, 7, ..., 63 (MiniGrid's crossings need an odd size)"),
+                                 ("minigrid-doorkey-key", {"size": 4}, "size = 5..64"),
+                                 ("minigrid-unlockpickup-enter", {"room_size": 3}, "room_size = 4..32"),
+                                 ("minigrid-multiroom", {"num_rooms": 50}, "num_rooms = 1..6"),
+                                 ("minigrid-multiroom-open", {"max_room_size": 25}, "max_room_size = 4..10")):
+        with pytest.raises(BadEnvArg, match="out of range") as e:
+            make(task, **args)
+        assert fragment in str(e.value)
+    prog = tmp_path / "p.pbr"
+    prog.write_text("move();\n")
+    assert_clean_error(pbr("run", prog, "--env", "minigrid-findobject", "--env-arg", "size=100000"),
+                       "size=100000 is out of range", "4..64")
+
+
+@pytest.mark.parametrize("task", IDS)
+def test_every_task_lays_out_at_the_ends_of_its_ranges(task):
+    """The bounds are MiniGrid's: each task builds its worlds with every bounded env arg
+    at its least value, and at its greatest."""
+    d = make(task)
+    bounded = {k: v.range for k, v in type(d).ARGS.items() if len(v.range) < 1000}
+    for end in (0, -1):
+        d = make(task, **{k: r[end] for k, r in bounded.items()})
+        for seed in range(3):
+            assert d.reset(seed).env.grid.width >= 4
+
+
 def test_lockedroom_sizes_off_its_layout_are_refused_and_the_others_keep_walls_round():
     """MiniGrid's LockedRoom puts rooms over the outer wall unless size = 6k + 1: a key
     there is off the map (an assertion deep in MiniGrid), so such sizes are a bad env arg."""
@@ -456,3 +487,33 @@ def test_the_lockedroom_sweep_steps_have_their_hand_written_solutions(tmp_path):
     (pos, direction), = w.env.targets
     place(w, pos, (direction + 1) % 4)  # beside the target's direction: a left turn faces the locked door
     assert d.skill("turnLeft")(w) == 1.0 and d.predicate("present")(w, "lockedDoor")
+
+
+UNLOCKPICKUP_DROP = """turnLeft();
+if (not frontIsClear()) {
+    turnLeft();
+    put(key);
+    turnRight();
+} else {
+    put(key);
+}
+turnRight();
+"""
+
+
+@pytest.mark.parametrize("task, candidates, program", [
+    ("lockedroom-out", 58, "move();\nmove();\nmove();\nturnRight();\n"),  # a held subgoal, a prepared start
+    ("unlockpickup-drop", 879, UNLOCKPICKUP_DROP),  # an event subgoal, a put
+])
+def test_small_minigrid_searches_give_their_recorded_program_and_candidates(tmp_path, task, candidates, program):
+    """Refactoring the domain must not change a search: these are run seed 0's, as
+    recorded in results/minigrid-split/ (benchmarks/minigrid_same_search.py checks them all)."""
+    import json
+    from pathlib import Path
+
+    tasks = Path(__file__).parents[2] / "tasks" / "minigrid"
+    r = pbr("synth", tasks / f"{task}.toml", "--seed", "0", "--workers", "1", "--json", "--eval-seeds", "20",
+            "--out", tmp_path)
+    assert r.returncode == 0, r.stderr
+    rec = json.loads(r.stdout)
+    assert (rec["status"], rec["candidates"], rec["program"]) == ("solved", candidates, program)
