@@ -517,3 +517,10 @@ def test_small_minigrid_searches_give_their_recorded_program_and_candidates(tmp_
     assert r.returncode == 0, r.stderr
     rec = json.loads(r.stdout)
     assert (rec["status"], rec["candidates"], rec["program"]) == ("solved", candidates, program)
+
+
+def test_every_minigrid_id_is_documented():
+    from pathlib import Path
+
+    page = (Path(__file__).parents[2] / "docs" / "domains" / "minigrid.md").read_text()
+    assert [i for i in IDS if f"`{i}`" not in page] == []
