@@ -5,14 +5,16 @@
 Each case is ``pbrlang synth`` on a shipped task file with a fixed run seed (and a
 candidate limit), so every repeat makes the same search, candidate for candidate:
 the spread is the machine's.  Reported: the median of the search seconds over the
-repeats, and the candidates (which must not change with a speed-up).  Results are
-recorded in docs/domains/minigrid.md ("Speed").
+repeats, the median CPU seconds of the whole ``pbrlang synth`` process and its
+workers (start-up and evaluation included; a busy machine moves it far less than
+the wall-clock seconds), and the candidates (which must not change with a speed-up).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import resource
 import statistics
 import subprocess
 import sys
@@ -28,11 +30,19 @@ CASES = [
 ]
 
 
+def _children_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
 def run_case(task: str, extra: list[str], out: Path) -> dict:
     cmd = [sys.executable, "-m", "pbrlang.cli", "synth", str(ROOT / task), "--seed", "0", "--json",
            "--eval-seeds", "10", "--out", str(out), *extra]
+    cpu = _children_cpu()
     done = subprocess.run(cmd, capture_output=True, text=True, check=True, cwd=ROOT)
-    return json.loads(done.stdout)
+    record = json.loads(done.stdout)
+    record["cpu_s"] = _children_cpu() - cpu
+    return record
 
 
 def main() -> None:
@@ -43,14 +53,17 @@ def main() -> None:
     results = []
     with tempfile.TemporaryDirectory() as tmp:
         for name, task, extra in CASES:
-            times, candidates = [], set()
+            times, cpus, candidates = [], [], set()
             for _ in range(args.repeats):
                 record = run_case(task, extra, Path(tmp))
                 times.append(record["search_time_s"])
+                cpus.append(record["cpu_s"])
                 candidates.add(record["candidates"])
             results.append({"case": name, "median_s": round(statistics.median(times), 2),
-                            "times_s": [round(t, 2) for t in times], "candidates": sorted(candidates)})
+                            "times_s": [round(t, 2) for t in times], "median_cpu_s": round(statistics.median(cpus), 2),
+                            "candidates": sorted(candidates)})
             print(f"{name}: median {statistics.median(times):.2f} s of {[round(t, 2) for t in times]}, "
+                  f"CPU {statistics.median(cpus):.2f} s of {[round(t, 2) for t in cpus]}, "
                   f"candidates {sorted(candidates)}", flush=True)
     if args.json:
         args.json.write_text(json.dumps(results, indent=2) + "\n")

@@ -89,8 +89,9 @@ class ShutIn(Event):
 class AtTarget(Held):
     """At one of ``env.targets``, (cell, direction) pairs, where the run ends: the sweep's steps."""
 
-    def holds(self, env):
-        return _at_target(env)
+    def met(self, world, action, before):
+        env = world.env
+        return (tuple(env.agent_pos), env.agent_dir) in env.targets
 
 
 @dataclass(frozen=True)
@@ -102,17 +103,14 @@ class Visited(Held):
     (``env.key_behind``), the agent at one of ``env.targets`` after it has stood at the
     room's far end (``env.far``; ``env.looked`` remembers it)."""
 
-    def holds(self, env):
+    def met(self, world, action, before):
+        env = world.env
         if tuple(env.agent_pos) == env.far:
             env.looked = True
         if is_object(env.carrying, "key"):
             (x, y), (dx, dy) = env.agent_pos, STEPS[env.agent_dir]
             return (x + dx, y + dy) == env.key_cell
-        return not env.key_behind and env.looked and _at_target(env)
-
-
-def _at_target(env) -> bool:
-    return (tuple(env.agent_pos), env.agent_dir) in env.targets
+        return not env.key_behind and env.looked and (tuple(env.agent_pos), env.agent_dir) in env.targets
 
 
 # ----- prepared starts ----------------------------------------------------------------------

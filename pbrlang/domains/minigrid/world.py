@@ -58,7 +58,7 @@ def _copy_object(obj, copies: dict):
 class MiniGridWorld:
     """One episode: MiniGrid's environment plus the episode's bookkeeping."""
 
-    __slots__ = ("env", "done", "success", "raw_reward", "subgoal", "movable", "held", "shared",
+    __slots__ = ("env", "done", "success", "raw_reward", "subgoal", "end_test", "movable", "held", "shared",
                  "memos", "contents", "sights", "moves")
 
     def __init__(self, env, subgoal: Subgoal | None = None):
@@ -68,6 +68,8 @@ class MiniGridWorld:
         self.raw_reward = 0.0
         self.subgoal = subgoal
         """None: MiniGrid's own task; otherwise a curriculum step's success."""
+        self.end_test = subgoal.met if subgoal is not None and subgoal.held else None
+        """A held subgoal's test (``Subgoal.met``, looked up once), or None."""
         self.movable = tuple(i for i, obj in enumerate(env.grid.grid) if obj is not None and obj.type in MUTABLE)
         """The grid cells that hold a mutable object, in order.  Only ``pickUp``, ``put``
         and ``toggle`` change them, and only in front of the agent (``step`` keeps this
@@ -98,7 +100,7 @@ class MiniGridWorld:
         :meth:`_own`).  Walls, goals, lava, the spaces and the RNG (which ``step`` never
         uses) are always shared."""
         new = object.__new__(MiniGridWorld)
-        new.env, new.subgoal = _shallow(self.env), self.subgoal
+        new.env, new.subgoal, new.end_test = _shallow(self.env), self.subgoal, self.end_test
         new.movable, new.held = self.movable, self.held
         new.done, new.success, new.raw_reward = self.done, self.success, self.raw_reward
         new.memos, new.contents, new.sights, new.moves = self.memos, self.contents, self.sights, self.moves
@@ -135,7 +137,6 @@ class MiniGridWorld:
     def step(self, action: int) -> float:
         env = self.env
         moves = self.moves
-        goal = self.subgoal
         if action <= FORWARD and moves is not None:  # LEFT, RIGHT, FORWARD
             key = (*env.agent_pos, env.agent_dir, action)
             known = moves.get(key)
@@ -153,17 +154,29 @@ class MiniGridWorld:
         else:
             if self.shared and action in _GRID_ACTIONS:
                 self._own()
+            goal = self.subgoal
             before = None if goal is None else goal.before(self, action)
             _, reward, terminated, truncated, _ = env.step(action)
             if action in _GRID_ACTIONS:
                 self._track_front()
                 self._enter_grid()
-        if goal is not None:
-            return goal.reward(self, action, before, terminated)
-        self.raw_reward += float(reward)
+        test = self.end_test
+        if test is not None:  # a held subgoal: the reward is whether the run's last state passes
+            held = test(self, action, before)
+            self.done = bool(terminated)
+            if held == self.success:
+                return 0.0
+            self.success, self.raw_reward = held, env._reward() if held else 0.0
+            return 1.0 if held else -1.0
+        goal = self.subgoal
         gained = 0.0
-        if terminated and reward > 0 and not self.success:  # MiniGrid's own success
+        if goal is None:
+            self.raw_reward += float(reward)
+            if terminated and reward > 0 and not self.success:  # MiniGrid's own success
+                self.success, gained = True, 1.0
+        elif not self.success and goal.met(self, action, before):  # an event, rewarded as MiniGrid rewards a goal
             self.success, gained = True, 1.0
+            self.raw_reward += float(env._reward())
         # MiniGrid's truncation at max_steps is the domain's horizon: the interpreter
         # ends the run there as a budget stop, so only termination sets done.
         self.done = bool(terminated)
