@@ -302,8 +302,9 @@ def test_synthesis_offered_recursive_procedures_searches_on(tmp_path):
     (tmp_path / "lib" / "spin.pbr").write_text("def spin(o: Marker) { spin(o); }\n")
     (tmp_path / "lib" / "ping.pbr").write_text("def ping(o: Marker) { pong(o); }\ndef pong(o: Marker) { ping(o); }\n")
     (tmp_path / "t.toml").write_text(
-        'env = "karel-cleanhouse"\nlibrary = "lib"\nsketch = "??C"\neval_seeds = 3\nout_dir = "out"\n'
-        'actions = ["move", "turnLeft", "spin(marker)", "ping(marker)"]\nmax_candidates = 150\n')
+        'env = "karel-cleanhouse"\nlibrary = "lib"\nsketch = "??C"\n'
+        'actions = ["move", "turnLeft", "spin(marker)", "ping(marker)"]\n'
+        '[search]\nmax_candidates = 150\n[output]\neval_seeds = 3\ndir = "out"\n')
     task = load_task(tmp_path / "t.toml")
     s = driver.synthesize(task, make(task.env), task.sketch, 0, method="prog", workers=1)
     assert s.record["status"] == "budget" and s.record["candidates"] >= 150
