@@ -349,14 +349,16 @@ def _print_summary(a, ev, elapsed: float, domain) -> None:
     table.add_row("success rate", f"{ev.success_rate:.1%}")
     for k, v in ev.extras.items():
         table.add_row(f"mean {k.replace('_', ' ')}", f"{v:.4f}")
-    table.add_row("steps", f"mean {ev.mean_steps:.1f}, total {ev.total_steps}")
+    sim = f"; simulator steps {ev.total_sim_steps}" if ev.total_sim_steps != ev.total_steps else ""
+    table.add_row("steps", f"mean {ev.mean_steps:.1f}, total {ev.total_steps}{sim}")
     stops = ", ".join(f"{k}: {v}" for k, v in sorted(ev.statuses.items()))
     table.add_row("endings", stops)
     if ev.budget_stops:
         first = next(e for e in ev.episodes if e.status.is_budget)
         table.add_row(
             "budget stops",
-            f"[yellow]{ev.budget_stops}[/yellow] (first: seed {first.seed}, {first.status.value} at {first.where or '?'})",
+            f"[yellow]{ev.budget_stops}[/yellow] ({', '.join(f'{k}: {v}' for k, v in sorted(ev.budget_stops_by.items()))}; "
+            f"first: seed {first.seed}, {first.status.value} at {first.where or '?'})",
         )
     holes = [e for e in ev.episodes if e.status.value == "hole"]
     if holes:
