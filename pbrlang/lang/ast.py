@@ -120,9 +120,38 @@ class While(Stmt):
 
 @dataclass(frozen=True)
 class If(Stmt):
+    """``if``; an ``else if`` is an ``If`` alone in ``orelse``.
+
+    Equality and hashing follow ``else if`` chains with a loop, not recursion, so
+    a chain of any length (the parser allows ``MAX_ELSE_IF``) compares and hashes.
+    """
+
     cond: Cond
     then: tuple[Stmt, ...]
     orelse: tuple[Stmt, ...] = ()
+
+    def _link(self) -> tuple:
+        return (self.pre, self.post, self.cond, self.then, len(self.orelse))
+
+    def _chain(self):
+        """The ``If`` nodes of the chain starting here, and the last one's ``orelse``."""
+        node = self
+        while len(node.orelse) == 1 and type(node.orelse[0]) is If:
+            yield node
+            node = node.orelse[0]
+        yield node
+
+    def __eq__(self, other):
+        if type(other) is not If:
+            return NotImplemented
+        a, b = list(self._chain()), list(other._chain())
+        if len(a) != len(b) or any(x._link() != y._link() for x, y in zip(a, b)):
+            return False
+        return a[-1].orelse == b[-1].orelse
+
+    def __hash__(self):
+        links = list(self._chain())
+        return hash((tuple(x._link() for x in links), links[-1].orelse))
 
 
 @dataclass(frozen=True)

@@ -8,6 +8,7 @@ same line after it is inline; one after the last statement of a block (before it
 from __future__ import annotations
 
 import dataclasses
+import sys
 
 from lark import Token
 
@@ -22,6 +23,11 @@ def _end(node) -> tuple[int, int]:
     return (node.span.end_line, node.span.end_column)
 
 
+def _text(tok: Token) -> str:
+    """A comment's text; a line comment's ``\r`` before ``\n`` is the line end (CRLF), not text."""
+    return str(tok).removesuffix("\r")
+
+
 def _pos(tok: Token) -> tuple[int, int]:
     return (tok.line, tok.column)
 
@@ -33,8 +39,14 @@ def attach_comments(items: list, comments: list[Token]) -> tuple[list, tuple[str
     what follows it) is kept as an empty string among the leading comments.
     """
     comments = sorted(comments, key=_pos)
-    out, rest = _attach_seq(list(items), comments)
-    return out, tuple(str(c) for c in rest)
+    # Two frames per level of nesting or link of an else-if chain (MAX_ELSE_IF of them).
+    old_limit = sys.getrecursionlimit()
+    sys.setrecursionlimit(max(old_limit, 10_000))
+    try:
+        out, rest = _attach_seq(list(items), comments)
+    finally:
+        sys.setrecursionlimit(old_limit)
+    return out, tuple(_text(c) for c in rest)
 
 
 def _attach_seq(nodes: list, comments: list[Token]) -> tuple[list, list[Token]]:
@@ -66,8 +78,8 @@ def _attach_seq(nodes: list, comments: list[Token]) -> tuple[list, list[Token]]:
         if isinstance(node, (A.Stmt, A.ProcDef)):
             changes = {
                 "comments": lead,
-                "inline": tuple(map(str, same_line)),
-                "trailing": tuple(map(str, leftover)),
+                "inline": tuple(map(_text, same_line)),
+                "trailing": tuple(map(_text, leftover)),
             }
             node = dataclasses.replace(node, **changes)
         else:
@@ -77,7 +89,7 @@ def _attach_seq(nodes: list, comments: list[Token]) -> tuple[list, list[Token]]:
     rest = pending + comments[i:]
     if rest and out and isinstance(out[-1], A.Stmt):
         last = out[-1]
-        out[-1] = dataclasses.replace(last, trailing=last.trailing + tuple(map(str, rest)))
+        out[-1] = dataclasses.replace(last, trailing=last.trailing + tuple(map(_text, rest)))
         rest = []
     return out, rest
 
@@ -89,7 +101,7 @@ def _with_blank_lines(before: list[Token], prev_end: int | None, start_line: int
     for c in before:
         if last is not None and c.line - last >= 2:
             lead.append("")
-        lead.append(str(c))
+        lead.append(_text(c))
         last = c.end_line
     if last is not None and start_line - last >= 2:
         lead.append("")

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from pbrlang.lang.lines import split_lines
+
 
 @dataclass
 class Diagnostic:
@@ -28,7 +30,7 @@ class Diagnostic:
                 where += f":{self.column}"
         out = [f"{where}: error: {self.message}"]
         if self.source is not None and self.line is not None:
-            lines = self.source.splitlines()
+            lines = split_lines(self.source)
             if 1 <= self.line <= len(lines):
                 text = lines[self.line - 1].expandtabs(4)
                 col = max(1, self.column or 1)

@@ -18,9 +18,19 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 from pbrlang.lang import ast as A
 from pbrlang.lang.comments import attach_comments
 from pbrlang.lang.errors import Diagnostic, PbrError
+from pbrlang.lang.lines import split_lines
+from pbrlang.lang.source import BOM, read_source
 
 MAX_NESTING = 100
-"""Deepest nesting of loops, conditionals and condition operators a program may have."""
+"""Deepest nesting of loops, conditionals and condition operators a program may have.
+
+An ``else if`` is not a level of nesting: a chain of them is measured by its length."""
+
+MAX_ELSE_IF = 1000
+"""Longest chain of ``else if`` a program may have."""
+
+MAX_HOLE_DIGITS = 9
+"""Most digits a hole number may have (``??C123456789``)."""
 
 _NESTING_RULES = {"while_stmt", "if_stmt", "not_", "and_", "or_", "proc_def"}
 
@@ -106,7 +116,34 @@ def _expected_words(expected: set[str]) -> str:
     return ", ".join(words[:8]) + (" ..." if len(words) > 8 else "")
 
 
+def _missing_semicolon(err: UnexpectedInput, source: str, file: str) -> PbrError | None:
+    """``expected ';'`` at the end of the statement, when a ';' there would let parsing go on."""
+    if not isinstance(err, UnexpectedToken) or err.interactive_parser is None:
+        return None
+    stack = err.interactive_parser.parser_state.value_stack  # (a copy's tokens lose their end positions)
+    last = stack[-1] if stack else None
+    ip = err.interactive_parser.copy()
+    if "SEMICOLON" not in ip.accepts():
+        return None
+    end = (last.end_line, last.end_column) if isinstance(last, Token) else None
+    if isinstance(last, Tree) and not last.meta.empty:
+        end = (last.meta.end_line, last.meta.end_column)
+    if end is None or end[0] is None:
+        return None
+    try:
+        ip.feed_token(Token("SEMICOLON", ";"))
+    except UnexpectedInput:
+        return None
+    if err.token.type not in ip.accepts():
+        return None
+    nxt = "end of file" if err.token.type == "$END" else f"{str(err.token)!r} on line {err.token.line}"
+    return PbrError(Diagnostic("expected ';'", file, end[0], end[1], source, f"a statement ends with ';' (found {nxt})"))
+
+
 def _syntax_error(err: UnexpectedInput, source: str, file: str) -> PbrError:
+    semicolon = _missing_semicolon(err, source, file)
+    if semicolon is not None:
+        return semicolon
     line, col = getattr(err, "line", None), getattr(err, "column", None)
     if isinstance(err, UnexpectedCharacters):
         ch = source[err.pos_in_stream] if 0 <= err.pos_in_stream < len(source) else "?"
@@ -120,7 +157,7 @@ def _syntax_error(err: UnexpectedInput, source: str, file: str) -> PbrError:
         isinstance(err, UnexpectedToken) and err.token.type == "$END"
     ):
         message = "unexpected end of file"
-        lines = source.splitlines() or [""]
+        lines = split_lines(source.rstrip())
         line, col = len(lines), len(lines[-1]) + 1
         hint = "expected " + _expected_words(set(err.expected))
     else:
@@ -207,6 +244,8 @@ class _Builder:
     def hole(self, m, ch):
         text = str(ch[0]).replace("_", "")
         kind, digits = text[2], text[3:]
+        if len(digits.lstrip("0")) > MAX_HOLE_DIGITS:
+            raise _BuildError(f"hole number too long: more than {MAX_HOLE_DIGITS} digits", m, "number holes ??C1, ??C2, ...")
         return A.Hole(kind, int(digits) if digits else None, span=_span(m))
 
     def skip(self, m, ch):
@@ -256,34 +295,59 @@ def _replace(node, **changes):
 _BUILDER = _Builder()
 
 
+class _BuildError(Exception):
+    """A semantic limit found while building the AST; becomes a positioned :class:`PbrError`."""
+
+    def __init__(self, message: str, meta, hint: str | None = None):
+        super().__init__(message)
+        self.message, self.meta, self.hint = message, meta, hint
+
+
+def _nesting(sub: Tree, kids: list, depth: dict[int, int], chain: dict[int, int]) -> tuple[int, int]:
+    """The nesting depth of ``sub`` and, for an ``if``, the length of its ``else if`` chain.
+
+    An ``if`` whose ``else`` holds exactly one unannotated ``if`` (what the
+    printer writes as ``else if``) continues that one's chain instead of nesting
+    one level deeper.
+    """
+    inner = [depth[id(c)] for c in sub.children if isinstance(c, Tree)]
+    if sub.data == "if_stmt" and isinstance(sub.children[2], Tree):
+        orelse = _seq(kids[2])
+        if len(orelse) == 1 and isinstance(orelse[0], A.If) and orelse[0].pre is None and orelse[0].post is None:
+            d_else = depth[id(sub.children[2])]
+            rest = [depth[id(c)] for c in sub.children[:2] if isinstance(c, Tree)]
+            return max([d_else] + [d + 1 for d in rest]), chain.get(id(orelse[0]), 1) + 1
+    d = max(inner, default=0)
+    counts = sub.data in _NESTING_RULES and (sub.data not in ("and_", "or_") or len(sub.children) > 1)
+    return d + counts, 1
+
+
 def _build(tree: Tree, source: str, file: str):
     results: dict[int, object] = {}
     depth: dict[int, int] = {}
+    chain: dict[int, int] = {}  # id(If) -> length of the else-if chain it starts
     for sub in tree.iter_subtrees():
-        d = 0
-        kids = []
-        for c in sub.children:
-            if isinstance(c, Tree):
-                d = max(d, depth[id(c)])
-                kids.append(results[id(c)])
-            else:
-                kids.append(c)
-        if sub.data in _NESTING_RULES and (sub.data not in ("and_", "or_") or len(sub.children) > 1):
-            d += 1
-            if d > MAX_NESTING:
-                raise PbrError(
-                    Diagnostic(
-                        f"nesting too deep: more than {MAX_NESTING} levels",
-                        file,
-                        sub.meta.line,
-                        sub.meta.column,
-                        source,
-                        "split the program into procedures (def name() { ... })",
-                    )
-                )
+        kids = [results[id(c)] if isinstance(c, Tree) else c for c in sub.children]
+        d, links = _nesting(sub, kids, depth, chain)
+        if d > MAX_NESTING:
+            raise _positioned(f"nesting too deep: more than {MAX_NESTING} levels", sub.meta, source, file,
+                              "split the program into procedures (def name() { ... })")
+        if links > MAX_ELSE_IF:
+            raise _positioned(f"else-if chain too long: more than {MAX_ELSE_IF} branches", sub.meta, source, file,
+                              "split the chain into procedures (def name() { ... })")
         depth[id(sub)] = d
-        results[id(sub)] = getattr(_BUILDER, sub.data)(sub.meta, kids)
+        try:
+            value = getattr(_BUILDER, sub.data)(sub.meta, kids)
+        except _BuildError as e:
+            raise _positioned(e.message, e.meta, source, file, e.hint) from None
+        if links > 1:
+            chain[id(value)] = links
+        results[id(sub)] = value
     return results[id(tree)]
+
+
+def _positioned(message: str, meta, source: str, file: str, hint: str | None) -> PbrError:
+    return PbrError(Diagnostic(message, file, meta.line, meta.column, source, hint))
 
 
 def parse(source: str, file: str = "<input>") -> A.Program:
@@ -291,6 +355,8 @@ def parse(source: str, file: str = "<input>") -> A.Program:
 
     Raises :class:`~pbrlang.lang.errors.PbrError` (positioned) on any error.
     """
+    if source.startswith(BOM):
+        source = source[1:]
     if "\x00" in source:
         line = source[: source.index("\x00")].count("\n") + 1
         raise PbrError(Diagnostic("file contains a NUL byte: is it a binary file?", file, line, 1))
@@ -319,35 +385,6 @@ def parse(source: str, file: str = "<input>") -> A.Program:
         trailing=trailing,
         span=A.Span(1, 1, max(1, source.count("\n") + 1), 1),
     )
-
-
-def read_source(path: str | Path) -> str:
-    """Read a ``.pbr`` file as UTF-8 text, with a positioned error for binary input."""
-    p = Path(path)
-    try:
-        data = p.read_bytes()
-    except FileNotFoundError:
-        raise PbrError(Diagnostic("no such file", str(path))) from None
-    except IsADirectoryError:
-        raise PbrError(Diagnostic("is a directory, not a .pbr file", str(path))) from None
-    except OSError as e:
-        raise PbrError(Diagnostic(f"cannot read file: {e.strerror}", str(path))) from None
-    if p.suffix == ".toml":
-        raise PbrError(Diagnostic(f"a task or curriculum file, not a .pbr program: `pbrlang synth {path}` "
-                                  "synthesizes it", str(path)))
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError as e:
-        line = data[: e.start].count(b"\n") + 1
-        col = e.start - (data.rfind(b"\n", 0, e.start) + 1) + 1
-        raise PbrError(
-            Diagnostic(
-                f"not UTF-8 text (byte 0x{data[e.start]:02x}): is it a binary file?",
-                str(path),
-                line,
-                col,
-            )
-        ) from None
 
 
 def parse_file(path: str | Path) -> A.Program:

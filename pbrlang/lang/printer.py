@@ -9,6 +9,7 @@ and ``@post { ... }`` after their statement; comments stay where they were.
 from __future__ import annotations
 
 from pbrlang.lang import ast as A
+from pbrlang.lang.lines import split_lines
 
 INDENT = "    "
 
@@ -53,7 +54,7 @@ class _Printer:
             if not c:
                 self.emit(depth, "")  # a blank line kept from the source
                 continue
-            first, *rest = c.splitlines() or [""]
+            first, *rest = split_lines(c)
             self.emit(depth, first)
             # Block comments keep their inner lines verbatim.
             self.lines.extend(rest)
