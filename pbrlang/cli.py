@@ -264,13 +264,22 @@ def cmd_check(a: argparse.Namespace) -> int:
     failed = 0
     for path in _pbr_files(a.paths):
         try:
-            load_checked(str(path), domain, a.lib)
+            loaded = load_checked(str(path), domain, a.lib)
         except PbrError as e:
             failed += 1
             err.print(e.render(), markup=False)
             continue
-        out.print(f"{path}: ok" + (f" against {a.env}" if a.env else ""), markup=False)
+        out.print(f"{path}: ok{_checked_against(loaded.program, a.env)}", markup=False)
     return EXIT_USAGE if failed else EXIT_OK
+
+
+def _checked_against(program, env: str | None) -> str:
+    """What a passing ``check`` vouched for: without a signature, names are not checked."""
+    if env:
+        return f" against {env}"
+    if program.types or program.predicates or program.skills:
+        return " against its own declarations"
+    return " (syntax and procedures only; predicate, skill and object names not checked: give --env ID)"
 
 
 def cmd_fmt(a: argparse.Namespace) -> int:
@@ -292,11 +301,11 @@ def cmd_fmt(a: argparse.Namespace) -> int:
             prog = annotate(prog)
         return print_program(prog)
 
-    if a.paths == ["-"]:
-        sys.stdout.write(formatted(sys.stdin.read(), "<stdin>"))
-        return EXIT_OK
-    from pbrlang.lang.parser import read_source
+    from pbrlang.lang.source import decode, read_bounded, read_source
 
+    if a.paths == ["-"]:
+        sys.stdout.write(formatted(decode(read_bounded(sys.stdin.buffer, "<stdin>"), "<stdin>"), "<stdin>"))
+        return EXIT_OK
     changed = errors = 0
     for path in _pbr_files(a.paths):
         try:
@@ -311,9 +320,14 @@ def cmd_fmt(a: argparse.Namespace) -> int:
         changed += 1
         if a.check:
             out.print(f"would reformat {path}", markup=False)
-        else:
-            write_atomic(path, new)
-            out.print(f"reformatted {path}", markup=False)
+            continue
+        try:
+            write_atomic(Path(os.path.realpath(path)), new)  # through a symlink: the link stays, its target changes
+        except OSError as e:
+            errors += 1
+            err.print(f"{path}: error: cannot write: {e.strerror or e}", markup=False)
+            continue
+        out.print(f"reformatted {path}", markup=False)
     if errors:
         return EXIT_USAGE
     if a.check and changed:

@@ -2,7 +2,10 @@
 
 Checked: unknown predicate, skill, procedure or object; wrong number of
 arguments; an object of the wrong type; declarations that disagree with the
-domain; duplicate procedures.  Holes are allowed (partial programs are programs).
+domain; duplicate procedures; and, with or without a signature, names that are
+keywords and duplicate parameters (the grammar accepts both, but such a
+procedure could never be called or compiled).  Holes are allowed (partial
+programs are programs).
 """
 
 from __future__ import annotations
@@ -21,6 +24,40 @@ def declared_signature(program: A.Program) -> Signature:
         tuple(PredicateSig(p.name, p.params) for p in program.predicates),
         tuple(SkillSig(s.name, s.params) for s in program.skills),
     )
+
+
+KEYWORDS = frozenset(
+    {"and", "def", "else", "if", "import", "not", "or", "predicate", "return", "skill", "skip", "true", "type", "while"}
+)
+"""The grammar's keywords: no procedure, parameter, type, object, predicate or skill may be named so."""
+
+
+def structure_errors(program: A.Program, file: str, source: str | None) -> list[Diagnostic]:
+    """Names that are keywords and duplicate parameters, each at its position."""
+    errors: list[Diagnostic] = []
+
+    def keyword(what: str, name: str, node) -> None:
+        if name in KEYWORDS:
+            errors.append(error_at(f"{name!r} is a keyword and cannot name {'an' if what[0] in 'aeiou' else 'a'} {what}", file, source, node.span,
+                                   f"rename it, e.g. {name}_"))
+
+    for t in program.types:
+        keyword("type", t.name, t)
+        for o in t.objects:
+            keyword("object", o, t)
+    for d in program.predicates:
+        keyword("predicate", d.name, d)
+    for d in program.skills:
+        keyword("skill", d.name, d)
+    for p in program.procedures:
+        keyword("procedure", p.name, p)
+        seen: set[str] = set()
+        for prm in p.params:
+            keyword("parameter", prm.name, prm)
+            if prm.name in seen:
+                errors.append(error_at(f"parameter {prm.name!r} appears twice in {p.name!r}", file, source, prm.span))
+            seen.add(prm.name)
+    return errors
 
 
 def _suggest(name: str, options) -> str | None:
@@ -133,6 +170,7 @@ def check(
     sig = signature if signature is not None else own
     procs: dict[str, A.ProcDef] = {}
     c = _Checker(sig, procs, file, source)
+    c.errors.extend(structure_errors(program, file, source))
     if signature is not None:
         _check_declarations(program, signature, c)
     for p in tuple(imported) + program.procedures:

@@ -4,7 +4,10 @@
 its procedures (and, transitively, theirs).  The library directory is given by
 the caller (``--lib``); by default it is the program's own directory.  A path
 that is absolute or leaves the library directory (``..``, a symlink out) is an
-error at the import.
+error at the import, and so is a path that names no file (``""``, ``"."``,
+``"a/"``).  A procedure may be defined in one file only: two library files
+defining the same name is an error at the second definition (a file imported
+twice, e.g. by two libraries, is read once).
 """
 
 from __future__ import annotations
@@ -13,8 +16,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from pbrlang.lang import ast as A
+from pbrlang.lang.check import structure_errors
 from pbrlang.lang.errors import PbrError, error_at
-from pbrlang.lang.parser import parse, read_source
+from pbrlang.lang.parser import parse
+from pbrlang.lang.source import read_source
 
 
 @dataclass(frozen=True)
@@ -37,6 +42,9 @@ def resolve_import(path: str, library: Path) -> Path:
     """The file an import names, or ``ValueError`` saying why it is not allowed."""
     if not path:
         raise ValueError("empty import path")
+    last = path.replace("\\", "/").rsplit("/", 1)[-1]
+    if last in ("", ".", ".."):
+        raise ValueError(f"import {path!r} names a directory, not a library file")
     p = Path(path)
     if p.is_absolute():
         raise ValueError("imports are relative to the library directory; absolute paths are not allowed")
@@ -55,36 +63,56 @@ def load(file: str | Path, library: str | Path | None = None) -> Loaded:
     source = read_source(file)
     program = parse(source, str(file))
     lib = Path(library) if library is not None else file.resolve().parent
-    return Loaded(program, source, str(file), _imports(program, source, str(file), lib, [file.resolve()]))
+    linker = _Linker(lib)
+    linker.imports(program, source, str(file), [file.resolve()])
+    return Loaded(program, source, str(file), tuple(linker.procedures))
 
 
-def _imports(program: A.Program, source: str, file: str, lib: Path, chain: list[Path]) -> tuple[A.ProcDef, ...]:
-    out: list[A.ProcDef] = []
-    seen: set[str] = set()
-    for imp in program.imports:
+class _Linker:
+    """Reads library files once each and collects their procedures, in import order."""
+
+    def __init__(self, lib: Path):
+        self.lib = lib
+        self.procedures: list[A.ProcDef] = []
+        self.defined: dict[str, Path] = {}  # procedure name -> the library file defining it
+        self.done: set[Path] = set()
+
+    def imports(self, program: A.Program, source: str, file: str, chain: list[Path]) -> None:
+        for imp in program.imports:
+            target = self.target(imp, source, file, chain)
+            if target in self.done:
+                continue
+            sub_source = read_source(target)
+            sub = parse(sub_source, str(target))
+            if sub.body:
+                raise PbrError(error_at("a library file holds procedures only (def ...), not statements",
+                                        str(target), sub_source, sub.body[0].span))
+            problems = structure_errors(sub, str(target), sub_source)
+            if problems:
+                raise PbrError(problems)
+            self.imports(sub, sub_source, str(target), chain + [target])
+            self.done.add(target)
+            for proc in sub.procedures:
+                first = self.defined.get(proc.name)
+                if first is not None:
+                    raise PbrError(error_at(f"procedure {proc.name!r} is already defined in {first}",
+                                            str(target), sub_source, proc.span,
+                                            "a procedure may be defined in one library file only"))
+                self.defined[proc.name] = target
+                self.procedures.append(proc)
+
+    def target(self, imp: A.Import, source: str, file: str, chain: list[Path]) -> Path:
+        """The library file ``imp`` names, or a positioned error saying why there is none."""
         try:
-            target = resolve_import(imp.path, lib)
+            target = resolve_import(imp.path, self.lib)
+            exists = target.is_file()
         except ValueError as e:
             raise PbrError(error_at(str(e), file, source, imp.span)) from None
+        except OSError as e:
+            raise PbrError(error_at(f"cannot import {imp.path[:60]!r}: {e.strerror or e}", file, source, imp.span)) from None
         if target in chain:
             cycle = " -> ".join(p.name for p in chain[chain.index(target):] + [target])
             raise PbrError(error_at(f"import cycle: {cycle}", file, source, imp.span))
-        if not target.is_file():
-            raise PbrError(error_at(f"no library file {imp.path!r} in {lib}", file, source, imp.span))
-        sub_source = read_source(target)
-        sub = parse(sub_source, str(target))
-        if sub.body:
-            first = sub.body[0]
-            raise PbrError(
-                error_at(
-                    "a library file holds procedures only (def ...), not statements",
-                    str(target),
-                    sub_source,
-                    first.span,
-                )
-            )
-        for proc in _imports(sub, sub_source, str(target), lib, chain + [target]) + sub.procedures:
-            if proc.name not in seen:
-                seen.add(proc.name)
-                out.append(proc)
-    return tuple(out)
+        if not exists:
+            raise PbrError(error_at(f"no library file {imp.path!r} in {self.lib}", file, source, imp.span))
+        return target

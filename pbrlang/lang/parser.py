@@ -244,7 +244,7 @@ class _Builder:
     def hole(self, m, ch):
         text = str(ch[0]).replace("_", "")
         kind, digits = text[2], text[3:]
-        if len(digits.lstrip("0")) > MAX_HOLE_DIGITS:
+        if len(digits) > MAX_HOLE_DIGITS:
             raise _BuildError(f"hole number too long: more than {MAX_HOLE_DIGITS} digits", m, "number holes ??C1, ??C2, ...")
         return A.Hole(kind, int(digits) if digits else None, span=_span(m))
 

@@ -95,7 +95,12 @@ class _Codegen:
             out.append(f"{pad}    it += 1")
             self.seq(s.body, params, out, ind + 1, level + 1, main)
         elif isinstance(s, A.If):
-            out.append(f"{pad}if {self.cond(s.cond, params)}:")
+            keyword = "if"
+            while len(s.orelse) == 1 and isinstance(s.orelse[0], A.If):  # an else-if chain: elif, not nesting
+                out.append(f"{pad}{keyword} {self.cond(s.cond, params)}:")
+                self.seq(s.then, params, out, ind + 1, level + 1, main)
+                s, keyword = s.orelse[0], "elif"
+            out.append(f"{pad}{keyword} {self.cond(s.cond, params)}:")
             self.seq(s.then, params, out, ind + 1, level + 1, main)
             if s.orelse:
                 out.append(f"{pad}else:")

@@ -58,7 +58,7 @@ def test_syntax_error_is_positioned(tmp_path):
     p = tmp_path / "bad.pbr"
     p.write_text("while (not present(marker)) {\n    move()\n}\n")
     r = pbr("run", p, "--env", "karel-harvester")
-    assert_clean_error(r, f"{p}:3:1: error: unexpected '}}'", "^", "expected ';'")
+    assert_clean_error(r, f"{p}:2:11: error: expected ';'", "^", "found '}' on line 3")
 
 
 @pytest.mark.parametrize(
