@@ -24,8 +24,8 @@ def _end(node) -> tuple[int, int]:
 
 
 def _text(tok: Token) -> str:
-    """A comment's text; a line comment's ``\r`` before ``\n`` is the line end (CRLF), not text."""
-    return str(tok).removesuffix("\r")
+    """A comment's text; any ``\\r`` before the ``\\n`` ending a line comment is the line end."""
+    return str(tok).rstrip("\r")
 
 
 def _pos(tok: Token) -> tuple[int, int]:
@@ -54,11 +54,15 @@ def _attach_seq(nodes: list, comments: list[Token]) -> tuple[list, list[Token]]:
     pending: list[Token] = []  # comments before the next node, or not attachable (decls)
     i = 0
     prev_end: int | None = None  # last line of the previous node; None at the start of a block
+    starts = [_start(n) for n in nodes if n.span is not None] + [(float("inf"), 0)]
+    k = 0  # index in starts of the current node
     for node in nodes:
         if node.span is None:
             out.append(node)
             continue
         start, end = _start(node), _end(node)
+        k += 1
+        next_start = starts[k]
         before = list(pending)
         pending = []
         while i < len(comments) and _pos(comments[i]) < start:
@@ -69,12 +73,12 @@ def _attach_seq(nodes: list, comments: list[Token]) -> tuple[list, list[Token]]:
             inside.append(comments[i])
             i += 1
         same_line = []
-        while i < len(comments) and comments[i].line == node.span.end_line:
+        while i < len(comments) and comments[i].line == node.span.end_line and _pos(comments[i]) < next_start:
             same_line.append(comments[i])
             i += 1
         node, leftover = _attach_inside(node, inside)
         lead = _with_blank_lines(before, prev_end, node.span.line)
-        prev_end = node.span.end_line
+        prev_end = max([node.span.end_line] + [c.end_line for c in same_line])
         if isinstance(node, (A.Stmt, A.ProcDef)):
             changes = {
                 "comments": lead,

@@ -120,9 +120,9 @@ def _missing_semicolon(err: UnexpectedInput, source: str, file: str) -> PbrError
     """``expected ';'`` at the end of the statement, when a ';' there would let parsing go on."""
     if not isinstance(err, UnexpectedToken) or err.interactive_parser is None:
         return None
-    stack = err.interactive_parser.parser_state.value_stack  # (a copy's tokens lose their end positions)
+    stack = err.interactive_parser.parser_state.value_stack
     last = stack[-1] if stack else None
-    ip = err.interactive_parser.copy()
+    ip = err.interactive_parser.copy(deepcopy_values=False)  # deep copies recurse on deep programs
     if "SEMICOLON" not in ip.accepts():
         return None
     end = (last.end_line, last.end_column) if isinstance(last, Token) else None
@@ -211,14 +211,12 @@ class _Builder:
 
     def annotated(self, m, ch):
         pre, stmt, post = ch
-        if pre is None and post is None:
-            return stmt
-        fields = {}
-        if pre is not None:
-            fields["pre"] = pre
-        if post is not None:
-            fields["post"] = post
+        fields = {"pre": pre} if post is None else {"pre": pre, "post": post}
         return _replace(stmt, span=_span(m), **fields)
+
+    def post_only(self, m, ch):
+        stmt, post = ch
+        return _replace(stmt, span=_span(m), post=post)
 
     def pre(self, m, ch):
         return ch[0]
