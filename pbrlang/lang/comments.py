@@ -80,12 +80,13 @@ def _attach_seq(nodes: list, comments: list[Token]) -> tuple[list, list[Token]]:
         lead = _with_blank_lines(before, prev_end, node.span.line)
         prev_end = max([node.span.end_line] + [c.end_line for c in same_line])
         if isinstance(node, (A.Stmt, A.ProcDef)):
-            changes = {
-                "comments": lead,
-                "inline": tuple(map(_text, same_line)),
-                "trailing": tuple(map(_text, leftover)),
-            }
-            node = dataclasses.replace(node, **changes)
+            if lead or same_line or leftover:  # (most statements have no comments: no copy)
+                changes = {
+                    "comments": lead,
+                    "inline": tuple(map(_text, same_line)),
+                    "trailing": tuple(map(_text, leftover)),
+                }
+                node = dataclasses.replace(node, **changes)
         else:
             node = dataclasses.replace(node, comments=lead)
             pending = leftover + same_line

@@ -19,7 +19,7 @@ from pbrlang.lang import ast as A
 from pbrlang.lang.check import structure_errors
 from pbrlang.lang.errors import PbrError, error_at
 from pbrlang.lang.parser import parse
-from pbrlang.lang.source import read_source
+from pbrlang.lang.source import BOM, read_source
 
 
 @dataclass(frozen=True)
@@ -60,7 +60,7 @@ def resolve_import(path: str, library: Path) -> Path:
 def load(file: str | Path, library: str | Path | None = None) -> Loaded:
     """Parse ``file`` and resolve its imports inside ``library``."""
     file = Path(file)
-    source = read_source(file)
+    source = read_source(file).removeprefix(BOM)  # positions in errors count from after it
     program = parse(source, str(file))
     lib = Path(library) if library is not None else file.resolve().parent
     linker = _Linker(lib)
@@ -82,7 +82,7 @@ class _Linker:
             target = self.target(imp, source, file, chain)
             if target in self.done:
                 continue
-            sub_source = read_source(target)
+            sub_source = read_source(target).removeprefix(BOM)
             sub = parse(sub_source, str(target))
             if sub.body:
                 raise PbrError(error_at("a library file holds procedures only (def ...), not statements",

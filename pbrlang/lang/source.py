@@ -2,8 +2,9 @@
 
 Files are read with a bound (:data:`MAX_SOURCE_BYTES`), so ``pbrlang check
 /dev/zero`` or a huge generated file ends at once with a positioned error
-instead of exhausting memory; parsing runs at roughly 100-200 KB/s (see
-``benchmarks/parse_speed.py``), so the bound also bounds the time of a parse.
+instead of exhausting memory; parsing runs at roughly 80-190 KB per CPU second
+(``benchmarks/parse_speed.py``), so the bound also bounds the time and memory
+of a parse.
 """
 
 from __future__ import annotations
@@ -13,8 +14,9 @@ from typing import BinaryIO
 
 from pbrlang.lang.errors import Diagnostic, PbrError
 
-MAX_SOURCE_BYTES = 1_000_000
-"""The largest program file accepted (bytes): about 40,000 lines of typical code."""
+MAX_SOURCE_BYTES = 500_000
+"""The largest program file accepted (bytes): about 20,000 lines of typical code, which
+parse in about 3 CPU seconds (the worst case, 60,000 lines of ``move();``, in about 6)."""
 
 BOM = "\ufeff"
 

@@ -107,3 +107,11 @@ def test_a_long_else_if_chain_runs(tmp_path, capsys):
                  + " else move();\n")
     rc, o, e = run(capsys, "run", p, "--env", "karel-maze", "--seeds", "2", "--json")
     assert rc == 0, e
+
+
+def test_errors_in_a_file_with_a_bom_point_at_the_right_column(tmp_path, capsys):
+    p = tmp_path / "bom.pbr"
+    p.write_bytes(b"\xef\xbb\xbfpickUp(nothing);\n")
+    rc, _, e = run(capsys, "check", p, "--env", "karel-cleanhouse")
+    assert rc == 2 and f"{p}:1:1: error: unknown object 'nothing'" in e
+    assert "\ufeff" not in e
