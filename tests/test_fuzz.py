@@ -9,7 +9,7 @@ import pytest
 from pbrlang.cli import main
 from tests.fuzzing import corpus, fuzz
 
-CASES = 2500
+CASES = 6000
 SEED = 0
 
 
