@@ -38,8 +38,9 @@ def structure_errors(program: A.Program, file: str, source: str | None) -> list[
 
     def keyword(what: str, name: str, node) -> None:
         if name in KEYWORDS:
-            errors.append(error_at(f"{name!r} is a keyword and cannot name {'an' if what[0] in 'aeiou' else 'a'} {what}", file, source, node.span,
-                                   f"rename it, e.g. {name}_"))
+            article = "an" if what[0] in "aeiou" else "a"
+            errors.append(error_at(f"{name!r} is a keyword and cannot name {article} {what}", file, source,
+                                   node.span, f"rename it, e.g. {name}_"))
 
     for t in program.types:
         keyword("type", t.name, t)

@@ -109,7 +109,8 @@ class _Linker:
         except ValueError as e:
             raise PbrError(error_at(str(e), file, source, imp.span)) from None
         except OSError as e:
-            raise PbrError(error_at(f"cannot import {imp.path[:60]!r}: {e.strerror or e}", file, source, imp.span)) from None
+            why = f"cannot import {imp.path[:60]!r}: {e.strerror or e}"
+            raise PbrError(error_at(why, file, source, imp.span)) from None
         if target in chain:
             cycle = " -> ".join(p.name for p in chain[chain.index(target):] + [target])
             raise PbrError(error_at(f"import cycle: {cycle}", file, source, imp.span))

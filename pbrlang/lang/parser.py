@@ -137,7 +137,8 @@ def _missing_semicolon(err: UnexpectedInput, source: str, file: str) -> PbrError
     if err.token.type not in ip.accepts():
         return None
     nxt = "end of file" if err.token.type == "$END" else f"{str(err.token)!r} on line {err.token.line}"
-    return PbrError(Diagnostic("expected ';'", file, end[0], end[1], source, f"a statement ends with ';' (found {nxt})"))
+    hint = f"a statement ends with ';' (found {nxt})"
+    return PbrError(Diagnostic("expected ';'", file, end[0], end[1], source, hint))
 
 
 def _syntax_error(err: UnexpectedInput, source: str, file: str) -> PbrError:
@@ -243,7 +244,8 @@ class _Builder:
         text = str(ch[0]).replace("_", "")
         kind, digits = text[2], text[3:]
         if len(digits) > MAX_HOLE_DIGITS:
-            raise _BuildError(f"hole number too long: more than {MAX_HOLE_DIGITS} digits", m, "number holes ??C1, ??C2, ...")
+            raise _BuildError(f"hole number too long: more than {MAX_HOLE_DIGITS} digits", m,
+                              "number holes ??C1, ??C2, ...")
         return A.Hole(kind, int(digits) if digits else None, span=_span(m))
 
     def skip(self, m, ch):
