@@ -2,9 +2,9 @@
 
 Files are read with a bound (:data:`MAX_SOURCE_BYTES`), so ``pbrlang check
 /dev/zero`` or a huge generated file ends at once with a positioned error
-instead of exhausting memory; parsing runs at roughly 80-190 KB per CPU second
-(``benchmarks/parse_speed.py``), so the bound also bounds the time and memory
-of a parse.
+instead of exhausting memory; parsing runs at roughly 100-200 KB per CPU
+second (``benchmarks/parse_speed.py``), so the bound also bounds the time and
+memory of a parse.
 """
 
 from __future__ import annotations
