@@ -16,7 +16,7 @@ from pbrlang.lang.errors import Diagnostic, PbrError
 
 MAX_SOURCE_BYTES = 500_000
 """The largest program file accepted (bytes): about 20,000 lines of typical code, which
-parse in about 3 CPU seconds (the worst case, 60,000 lines of ``move();``, in about 6)."""
+parse in about 3 CPU seconds (the worst case, 60,000 lines of ``move();``, in about 5)."""
 
 BOM = "\ufeff"
 
