@@ -9,54 +9,54 @@ from __future__ import annotations
 
 from pbrlang.domains.base import register
 
-_KAREL = "pbrlang.domains.karel.tasks"
+_KAREL = "pbrlang.domains.karel.tasks"  # one module per task
 _KAREL_GYM = "pbrlang.domains.karel.gym_env:KarelGymEnv"
 
 register(
     "karel-stairclimber",
-    f"{_KAREL}:StairClimber",
+    f"{_KAREL}.stairclimber:StairClimber",
     gym_id="pbrlang/Karel-StairClimber-v0",
     gym_entry_point=_KAREL_GYM,
     summary="Karel: climb the diagonal stairs to the marker (LEAPS, 12x12)",
 )
 register(
     "karel-fourcorners",
-    f"{_KAREL}:FourCorners",
+    f"{_KAREL}.fourcorners:FourCorners",
     gym_id="pbrlang/Karel-FourCorners-v0",
     gym_entry_point=_KAREL_GYM,
     summary="Karel: put one marker in each corner of an empty box (LEAPS, 12x12)",
 )
 register(
     "karel-topoff",
-    f"{_KAREL}:TopOff",
+    f"{_KAREL}.topoff:TopOff",
     gym_id="pbrlang/Karel-TopOff-v0",
     gym_entry_point=_KAREL_GYM,
     summary="Karel: add a marker on each bottom-row marker, end bottom-right (LEAPS, 12x12)",
 )
 register(
     "karel-maze",
-    f"{_KAREL}:Maze",
+    f"{_KAREL}.maze:Maze",
     gym_id="pbrlang/Karel-Maze-v0",
     gym_entry_point=_KAREL_GYM,
     summary="Karel: find the marker in a random DFS maze (LEAPS, 8x8)",
 )
 register(
     "karel-cleanhouse",
-    f"{_KAREL}:CleanHouse",
+    f"{_KAREL}.cleanhouse:CleanHouse",
     gym_id="pbrlang/Karel-CleanHouse-v0",
     gym_entry_point=_KAREL_GYM,
     summary="Karel: pick up the 10 markers by the walls of a fixed house (LEAPS, 14x22)",
 )
 register(
     "karel-harvester",
-    f"{_KAREL}:Harvester",
+    f"{_KAREL}.harvester:Harvester",
     gym_id="pbrlang/Karel-Harvester-v0",
     gym_entry_point=_KAREL_GYM,
     summary="Karel: pick up a marker from every cell (LEAPS, 8x8)",
 )
 register(
     "karel-doorkey",
-    f"{_KAREL}:DoorKey",
+    f"{_KAREL}.doorkey:DoorKey",
     gym_id="pbrlang/Karel-DoorKey-v0",
     gym_entry_point=_KAREL_GYM,
     summary="Karel: pick the key, pass the door, put it on the target (HPRL, 8x8)",

@@ -11,7 +11,7 @@ from rich.console import Console
 
 from pbrlang import cli
 from pbrlang.domains.base import Domain
-from pbrlang.domains.karel.tasks import FourCorners
+from pbrlang.domains.karel.tasks.fourcorners import FourCorners
 
 FIG26 = Path(__file__).parents[1] / "data" / "paper" / "fig26_fourcorners.pbr"
 RUN = ["run", str(FIG26), "--env", "karel-fourcorners"]

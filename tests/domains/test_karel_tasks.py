@@ -11,7 +11,9 @@ from collections import deque
 import pytest
 
 from pbrlang.domains.base import BadEnvArg, Domain, make, registered, spec
-from pbrlang.domains.karel.tasks import MAX_SIDE, TASKS, KarelTask
+from pbrlang.domains.karel.args import MAX_SIDE
+from pbrlang.domains.karel.domain import KarelTask
+from pbrlang.domains.karel.tasks import TASKS
 from pbrlang.domains.karel.world import BLOCKED_MOVES, DIRECTIONS, KarelWorld
 
 KAREL_IDS = sorted(s.id for s in registered() if s.id.startswith("karel-"))
@@ -24,7 +26,7 @@ def test_every_task_is_registered():
     assert KAREL_IDS == sorted(TASKS)
     assert set(RANDOM_TASKS) | set(FIXED_START_TASKS) == set(KAREL_IDS)
     for tid in KAREL_IDS:
-        assert spec(tid).entry_point.startswith("pbrlang.domains.karel.tasks:")
+        assert spec(tid).entry_point.startswith("pbrlang.domains.karel.tasks.")
         assert spec(tid).summary
 
 

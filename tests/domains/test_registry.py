@@ -41,12 +41,12 @@ def test_an_installed_package_registers_domains_through_the_entry_point(tmp_path
             from pbrlang.domains.base import register
 
             def register_domains():
-                register("throwaway-maze", "pbrlang.domains.karel.tasks:Maze", summary="a small maze", size=6)
+                register("throwaway-maze", "pbrlang.domains.karel.tasks.maze:Maze", summary="a small maze", size=6)
             """,
         "throwaway_big": """
             from pbrlang.domains.base import register
 
-            register("throwaway-big-maze", "pbrlang.domains.karel.tasks:Maze", size=20)
+            register("throwaway-big-maze", "pbrlang.domains.karel.tasks.maze:Maze", size=20)
             """,
     })
     monkeypatch.syspath_prepend(str(tmp_path))

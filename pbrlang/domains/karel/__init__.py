@@ -1,7 +1,9 @@
 """Karel the Robot (paper §5.1, eq. 7): a fast grid world and the LEAPS/HPRL tasks.
 
 * :mod:`~pbrlang.domains.karel.world` -- :class:`KarelWorld`, the simulator;
-* :mod:`~pbrlang.domains.karel.tasks` -- the task domains (``karel-harvester``, ...);
+* :mod:`~pbrlang.domains.karel.domain` -- the DSL's signature and :class:`KarelTask`, the tasks' base;
+* :mod:`~pbrlang.domains.karel.args` -- env-arg parsers and the grid's bounds;
+* :mod:`~pbrlang.domains.karel.tasks` -- the task domains, one module each (``karel-harvester``, ...);
 * :mod:`~pbrlang.domains.karel.maps` -- text maps (:func:`load_map`, :func:`dump_map`);
 * :mod:`~pbrlang.domains.karel.render` -- text and RGB pictures;
 * :mod:`~pbrlang.domains.karel.gym_env` -- Gymnasium wrappers (imports gymnasium).
@@ -18,16 +20,16 @@ _EXPORTS = {
     "KarelWorld": "world",
     "BLOCKED_MOVES": "world",
     "MAX_MARKERS": "world",
-    "KAREL_SIGNATURE": "tasks",
+    "KAREL_SIGNATURE": "domain",
+    "KarelTask": "domain",
     "TASKS": "tasks",
-    "KarelTask": "tasks",
-    "StairClimber": "tasks",
-    "FourCorners": "tasks",
-    "TopOff": "tasks",
-    "Maze": "tasks",
-    "CleanHouse": "tasks",
-    "Harvester": "tasks",
-    "DoorKey": "tasks",
+    "StairClimber": "tasks.stairclimber",
+    "FourCorners": "tasks.fourcorners",
+    "TopOff": "tasks.topoff",
+    "Maze": "tasks.maze",
+    "CleanHouse": "tasks.cleanhouse",
+    "Harvester": "tasks.harvester",
+    "DoorKey": "tasks.doorkey",
     "MapError": "maps",
     "load_map": ("maps", "load"),
     "dump_map": ("maps", "dump"),
