@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import inspect
+import json
 import random
 import subprocess
 import sys
 from collections import deque
+from pathlib import Path
 
 import pytest
 
@@ -15,6 +17,7 @@ from pbrlang.domains.karel.args import MAX_SIDE
 from pbrlang.domains.karel.domain import KarelTask
 from pbrlang.domains.karel.tasks import TASKS
 from pbrlang.domains.karel.world import BLOCKED_MOVES, DIRECTIONS, KarelWorld
+from tests.cli.test_cli import pbr
 
 KAREL_IDS = sorted(s.id for s in registered() if s.id.startswith("karel-"))
 RANDOM_TASKS = ["karel-cleanhouse", "karel-doorkey", "karel-maze", "karel-stairclimber", "karel-topoff"]
@@ -703,3 +706,16 @@ def test_worlds_and_domains_pickle(tid):
     back = pickle.loads(pickle.dumps(w))
     assert type(back) is type(w) and back == w
     assert pickle.loads(pickle.dumps(dom)).reset(3) == dom.reset(3)
+
+
+@pytest.mark.parametrize("task, candidates", [("fourcorners", 76), ("stairclimber", 395)])
+def test_small_karel_searches_give_their_recorded_program_and_candidates(tmp_path, task, candidates):
+    """Refactoring the domain must not change a search: these are run seed 0's, as
+    recorded in results/karel-split/ (benchmarks/karel_same_search.py checks them all)."""
+    root = Path(__file__).parents[2]
+    recorded = json.loads((root / "results" / "karel-split" / "before.json").read_text())[f"synth {task}"]
+    r = pbr("synth", root / "tasks" / "karel" / f"{task}.toml", "--seed", "0", "--workers", "1", "--json",
+            "--eval-seeds", "20", "--out", tmp_path)
+    assert r.returncode == 0, r.stderr
+    rec = json.loads(r.stdout)
+    assert (rec["status"], rec["candidates"], rec["program"]) == ("solved", candidates, recorded["program"])

@@ -1,5 +1,4 @@
-"""DoorKey (HPRL's Karel-Hard, the paper's Fig. 2): carry the key through the door to the target.
-"""
+"""DoorKey (HPRL's Karel-Hard, the paper's Fig. 2): carry the key through the door to the target."""
 
 from __future__ import annotations
 

@@ -1,5 +1,4 @@
-"""FourCorners (LEAPS): put one marker in each corner of an empty box.
-"""
+"""FourCorners (LEAPS): put one marker in each corner of an empty box."""
 
 from __future__ import annotations
 

@@ -1,5 +1,4 @@
-"""Harvester (LEAPS): pick up a marker from every cell.
-"""
+"""Harvester (LEAPS): pick up a marker from every cell."""
 
 from __future__ import annotations
 

@@ -1,5 +1,4 @@
-"""Maze (LEAPS randomMaze): find the marker in a random perfect maze.
-"""
+"""Maze (LEAPS randomMaze): find the marker in a random perfect maze."""
 
 from __future__ import annotations
 
