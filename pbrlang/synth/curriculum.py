@@ -30,12 +30,13 @@ from pbrlang.lang import ast as A
 from pbrlang.lang.errors import PbrError
 from pbrlang.lang.parser import parse
 from pbrlang.runtime.evaluate import SerialEvaluator
-from pbrlang.runtime.outcome import Budget
 from pbrlang.synth import driver
 from pbrlang.synth.library import load_library
 from pbrlang.synth.outputs import OutputLock, check_dir
 from pbrlang.synth.lift import lift, write_procedure
-from pbrlang.synth.task import Task, check_task, load_task, override, read_curriculum, read_toml, with_overrides
+from pbrlang.synth.task import (
+    Task, check_task, episode_budget, load_task, override, read_curriculum, read_toml, with_overrides,
+)
 
 CALL_HEADER = re.compile(r"^// call: (\w+)\(([^)]*)\)$", re.M)
 
@@ -101,7 +102,7 @@ def verify(lib: Path, task: Task, seeds: int) -> tuple[str, float] | None:
     if name not in library.procedures:  # its file imports a procedure no longer there
         return None
     program = library.link(A.Program(body=(A.Call(name, args),)))
-    ev = SerialEvaluator().evaluate(program, domain, range(seeds), Budget(horizon=task.horizon))
+    ev = SerialEvaluator().evaluate(program, domain, range(seeds), episode_budget(task))
     call = f"{name}({', '.join(args)})"
     return (call, ev.mean_reward) if ev.mean_reward >= task.threshold - 1e-9 else None
 

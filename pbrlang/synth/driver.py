@@ -25,7 +25,6 @@ from pbrlang.lang.parser import parse
 from pbrlang.lang.printer import print_program
 from pbrlang.lang.errors import Diagnostic, PbrError
 from pbrlang.parallel import PoolAttempts, PoolLeaves, WorkerLost, evaluator
-from pbrlang.runtime.outcome import Budget
 from pbrlang.synth.complete import PBRProg, ProgResult, SearchConfig, SearchStats
 from pbrlang.synth.enum import EnumR, EnumS
 from pbrlang.synth.enum_sketches import EnumSketches
@@ -37,7 +36,7 @@ from pbrlang.synth.mcts import PBRSket, SketConfig, SketResult
 from pbrlang.synth.outputs import Paths, paths_for
 from pbrlang.synth.program import Hole, Program, SketchError, Skip, finalize, from_ast, literals, to_ast
 from pbrlang.synth.sketch import to_text
-from pbrlang.synth.task import Task
+from pbrlang.synth.task import Task, episode_budget
 
 TRAIN_SEED_BASE = 1_000_000
 """Training seeds are drawn from here up, disjoint from the evaluation seeds 0..E-1."""
@@ -130,7 +129,7 @@ def configure(task: Task, domain: Domain, seed: int) -> SearchConfig:
         lam=task.lam,
         cost_only=task.cost_only,
         penalty=task.nontermination_penalty,
-        budget=Budget(horizon=task.horizon),
+        budget=episode_budget(task),
         eval_scope=task.eval_scope,
         noop_keeps_merges=task.noop_keeps_merges,
         return_merge=task.return_merge,
@@ -440,7 +439,7 @@ def synthesize(
         if eval_progress is not None:
             eval_progress(0)
         ev = evaluator(workers).evaluate(
-            runnable, domain, range(task.eval_seeds), Budget(horizon=task.horizon), progress=eval_progress
+            runnable, domain, range(task.eval_seeds), episode_budget(task), progress=eval_progress
         )
     except EvaluationSkipped:
         ev = None

@@ -16,7 +16,8 @@ Example (``tasks/karel/harvester.toml``)::
 
 The top of the file says what the problem is: ``env`` (required), ``name``,
 ``preset``, ``sketch``, ``actions``, ``predicates``, ``library``, ``procedures``,
-``threshold``, ``horizon``, and the ``[env_args]`` table.  The tables hold how to
+``threshold``, the episode budgets ``horizon``, ``sim_steps`` and ``seconds``, and the
+``[env_args]`` table.  The tables hold how to
 search: ``[search]`` (PBR_Prog and the budget), ``[mcts]`` (PBR_Sket),
 ``[restarts]``, ``[validation]`` and ``[output]``.  Each key is a field of
 :class:`Task`; the field's ``metadata["key"]`` says its table, its name in the
@@ -51,6 +52,7 @@ from typing import Any, Callable, NoReturn
 from pbrlang.domains.base import BadEnvArg, UnknownDomain, make, registered
 from pbrlang.lang.errors import Diagnostic, PbrError
 from pbrlang.lang.signature import Signature
+from pbrlang.runtime.outcome import Budget
 from pbrlang.synth.presets import PRESETS, merge
 
 
@@ -135,6 +137,12 @@ class Task:
     """Budget on candidate programs executed (REDUCE calls after an expansion)."""
     horizon: int | None = field(default=None, metadata=top("int", lo=1, hi=1_000_000))
     """Skill calls per episode; default: the domain's horizon."""
+    sim_steps: int | None = field(default=None, metadata=top("int", lo=1, hi=10**9))
+    """Simulator steps per episode, for domains whose skills run several (closed-loop
+    controllers); default: no limit beyond the horizon."""
+    episode_seconds: float | None = field(default=None, metadata=top("number", "seconds", lo=0, hi=24 * 3600, above=True))
+    """Wall-clock seconds per episode (file key ``seconds``); default: none.  A run it cuts
+    short depends on the machine's speed, so a search with it set is not reproducible."""
     nontermination_penalty: float = field(default=0.1, metadata=at("search", "number", lo=0, hi=1))
     """Subtracted from the reward of a run that hits a budget instead of terminating (§5)."""
     cp: float = field(default=0.5, metadata=at("mcts", "number", lo=0, hi=100))
@@ -566,6 +574,11 @@ def check_task(task: Task, sig: Signature) -> None:
         if not any(n == name and (args is None or a == args) for n, a in ground_s):
             names = ", ".join(sorted({n for n, _ in ground_s} | {"return"}))
             fail(("actions",), f"unknown action {spec!r} for {task.env}", f"allowed: {names}")
+
+def episode_budget(task: Task) -> Budget:
+    """The budget every episode of the task's search and evaluation runs under."""
+    return Budget(horizon=task.horizon, sim_steps=task.sim_steps, seconds=task.episode_seconds)
+
 
 def with_overrides(task: Task, **changes: Any) -> Task:
     """``task`` with ``changes`` (None: unchanged), unchecked: for settings the code itself

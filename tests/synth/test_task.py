@@ -357,3 +357,28 @@ def test_a_curriculum_checks_every_step_before_the_first_runs(tmp_path):
 
 def test_synth_refuses_an_endless_file():
     assert_clean_error(pbr("synth", "/dev/zero"), "/dev/zero: error: not a task file: larger than 1 MiB")
+
+
+def test_episode_budgets_in_all_three_units_reach_the_search_and_its_evaluation(tmp_path):
+    from pbrlang.synth import driver
+    from pbrlang.synth.task import episode_budget
+
+    task = load_task(write(tmp_path, GOOD.replace("[env_args]", "horizon = 40\nsim_steps = 7\nseconds = 30\n\n[env_args]")))
+    b = episode_budget(task)
+    assert (b.horizon, b.sim_steps, b.seconds) == (40, 7, 30.0)
+    assert episode_budget(load_task(write(tmp_path, GOOD))).sim_steps is None
+    assert "sim_steps" in error(tmp_path, GOOD.replace("[env_args]", "sim_steps = 0\n[env_args]"))
+    assert "seconds" in error(tmp_path, GOOD.replace("[env_args]", "seconds = -1\n[env_args]"))
+    task = load_task(write(tmp_path, """env = "karel-harvester"
+sketch = "while (frontIsClear()) { ??C1 } ??C2"
+actions = ["move", "pickUp(marker)"]
+predicates = ["frontIsClear", "present(marker)"]
+sim_steps = 3
+[search]
+max_candidates = 50
+[output]
+eval_seeds = 4
+"""))
+    s = driver.synthesize(task, make(task.env), task.sketch, 0, method="prog", workers=1)
+    assert s.record["eval_budget_stops"] == {"sim_steps": 4}  # a row takes more than 3 steps to harvest
+    assert s.record["eval_reward"] < 0.1 and "while" in s.record["program"]
