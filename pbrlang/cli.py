@@ -456,6 +456,19 @@ def _progress_interval() -> float:
     return seconds if seconds > 0 and seconds != float("inf") else 10.0
 
 
+MAX_WORKERS = 256
+"""The most worker processes ``--workers`` may ask for: each is a process holding its own
+domain, so a typo like ``--workers 100000`` would otherwise fork until memory runs out."""
+
+
+def _check_workers(a: argparse.Namespace) -> None:
+    """``--workers N``, when given, is from 1 to :data:`MAX_WORKERS` (before anything starts)."""
+    if a.workers is not None and a.workers < 1:
+        raise UsageError("--workers must be at least 1")
+    if a.workers is not None and a.workers > MAX_WORKERS:
+        raise UsageError(f"--workers must be at most {MAX_WORKERS}, got {a.workers}")
+
+
 def cmd_synth(a: argparse.Namespace) -> int:
     from pbrlang.parallel import default_workers
     from pbrlang.synth import driver
@@ -466,6 +479,7 @@ def cmd_synth(a: argparse.Namespace) -> int:
 
     from pbrlang.synth import curriculum as C
 
+    _check_workers(a)
     overrides = _synth_overrides(a)
     if C.is_curriculum(a.task):
         if a.lib is not None:
@@ -507,8 +521,6 @@ def cmd_synth(a: argparse.Namespace) -> int:
             driver.sketch_program(sketch, domain, sketch_file)
         except ValueError as e:
             raise UsageError(f"bad sketch: {e}") from None
-    if a.workers is not None and a.workers < 1:
-        raise UsageError("--workers must be at least 1")
     workers = a.workers if a.workers is not None else default_workers()
     out_dir = Path(os.path.normpath(a.out if a.out else task.output_dir()))
     try:
@@ -777,6 +789,7 @@ def cmd_bench(a: argparse.Namespace) -> int:
 
     from pbrlang.synth.driver import METHODS
 
+    _check_workers(a)
     if a.trials < 1 or (a.eval_seeds is not None and a.eval_seeds < 1) or (a.budget is not None and a.budget <= 0):
         raise UsageError("--trials and --eval-seeds must be at least 1, and --budget positive")
     if a.recorded:

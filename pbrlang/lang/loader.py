@@ -50,8 +50,11 @@ def resolve_import(path: str, library: Path) -> Path:
         raise ValueError("imports are relative to the library directory; absolute paths are not allowed")
     if p.suffix != ".pbr":
         p = p.with_name(p.name + ".pbr")
-    root = library.resolve()
-    target = (root / p).resolve()
+    try:
+        root = library.resolve()
+        target = (root / p).resolve()
+    except RuntimeError:  # Python < 3.13 says a symbolic-link loop so (3.13: OSError ELOOP, below)
+        raise ValueError(f"import {path!r} is a symbolic link that loops back on itself") from None
     if not target.is_relative_to(root):
         raise ValueError(f"import {path!r} leaves the library directory {library}")
     return target

@@ -74,7 +74,8 @@ def _library_files(directory: Path) -> list[Path]:
         try:
             resolve_import(f.name, directory)
         except ValueError as e:
-            raise PbrError(Diagnostic(f"{e} (a link?): a library file must be inside it", str(f))) from None
+            why = f"{e} (a link?): a library file must be inside it" if "leaves" in str(e) else str(e)
+            raise PbrError(Diagnostic(why, str(f))) from None
         files.append(f)
     return files
 

@@ -237,3 +237,22 @@ def test_synth_on_a_pipe_prints_plain_progress_lines(tmp_path):
     progress = [line for line in lines if line.startswith("cleanhouse EnumR, best reward")]
     assert len(progress) >= 2 and all("candidates" in line and " s / 1.5 s" in line for line in progress)
     assert "evaluating the program on 3 seeds" in r.stderr
+
+
+@pytest.mark.parametrize("suite", ["synth", "bench"])
+@pytest.mark.parametrize("value", ["0", "-2", "100000"])
+def test_workers_out_of_range_is_refused_before_any_pool_starts(tmp_path, monkeypatch, capsys, suite, value):
+    """``--workers 100000`` once forked thousands of processes until memory ran out."""
+    import pbrlang.parallel
+    from pbrlang.cli import MAX_WORKERS, main
+
+    def no_pool(*_):
+        raise AssertionError("a worker pool was started")
+
+    monkeypatch.setattr(pbrlang.parallel, "_context", no_pool)
+    args = (["synth", str(TASKS / "harvester.toml"), "--no-sketch", "--time-budget", "1", "--out", str(tmp_path)]
+            if suite == "synth" else ["bench", "karel", "--out", str(tmp_path)])
+    assert main(args + ["--workers", value]) == 2
+    err = capsys.readouterr().err
+    want = "--workers must be at least 1" if int(value) < 1 else f"--workers must be at most {MAX_WORKERS}, got {value}"
+    assert want in err and "Traceback" not in err and "internal error" not in err, err

@@ -115,3 +115,14 @@ def test_errors_in_a_file_with_a_bom_point_at_the_right_column(tmp_path, capsys)
     rc, _, e = run(capsys, "check", p, "--env", "karel-cleanhouse")
     assert rc == 2 and f"{p}:1:1: error: unknown object 'nothing'" in e
     assert "\ufeff" not in e
+
+
+def test_an_import_through_a_symlink_loop_is_a_positioned_error(tmp_path, capsys):
+    """a.pbr -> b.pbr -> a.pbr: the import cannot be resolved; say so at the import, exit 2."""
+    (tmp_path / "a.pbr").symlink_to("b.pbr")
+    (tmp_path / "b.pbr").symlink_to("a.pbr")
+    main_file = tmp_path / "m.pbr"
+    main_file.write_text('import "a";\nmove();\n')
+    rc, o, e = run(capsys, "check", main_file)
+    assert rc == 2, (o, e)
+    assert "m.pbr:1:1" in e and "loop" in e and "internal error" not in e
