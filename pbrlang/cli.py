@@ -569,7 +569,9 @@ def _synth_report(a: argparse.Namespace, s, out_dir: Path, stops) -> int:
                   "the program is printed above", markup=False)
         return EXIT_FAIL
     if paths.kept is not None:
-        err.print(f"kept {paths.kept}, a better result than this run's ({r['status']}); wrote this one beside it "
+        why = (f"whose record {paths.kept.with_suffix('.json').name} is missing or unreadable, so it cannot be compared"
+               if paths.unrecorded else f"a better result than this run's ({r['status']})")
+        err.print(f"kept {paths.kept}, {why}; wrote this one beside it "
                   f"as {paths.program.name} and {paths.record.name} (--overwrite replaces it)", markup=False)
     if not a.json:
         out.print(f"wrote {paths.program} and {paths.record}", markup=False)

@@ -106,16 +106,23 @@ class Paths(NamedTuple):
     record: Path
     kept: Path | None
     """The better program left in place (the new one went beside it), or None."""
+    unrecorded: bool = False
+    """Whether ``kept`` was left in place because its record is missing or unreadable
+    (so it cannot be compared), rather than because the record says it is better."""
 
 
 def paths_for(out_dir: Path, name: str, record: dict, overwrite: bool) -> Paths:
     """Where the result ``record`` goes: ``<name>.pbr/.json``, or beside a better one."""
     prog, rec = out_dir / f"{name}.pbr", out_dir / f"{name}.json"
-    old = None if overwrite else existing_record(rec)
-    if old is None or not better(old, record) or not prog.exists():
+    if overwrite or not prog.exists():
+        return Paths(prog, rec, None)
+    old = existing_record(rec)
+    # A program without a readable record may be a verified one whose record was lost or
+    # damaged: it is kept too, as a better one is (never replaced without --overwrite).
+    if old is not None and not better(old, record):
         return Paths(prog, rec, None)
     for k in range(2, 10_000):
         p, r = out_dir / f"{name}.{k}.pbr", out_dir / f"{name}.{k}.json"
         if not p.exists() and not r.exists():
-            return Paths(p, r, prog)
+            return Paths(p, r, prog, unrecorded=old is None)
     raise OutputError(f"{out_dir}: too many results of {name!r} beside each other; remove some")

@@ -256,3 +256,19 @@ def test_workers_out_of_range_is_refused_before_any_pool_starts(tmp_path, monkey
     err = capsys.readouterr().err
     want = "--workers must be at least 1" if int(value) < 1 else f"--workers must be at most {MAX_WORKERS}, got {value}"
     assert want in err and "Traceback" not in err and "internal error" not in err, err
+
+
+@pytest.mark.parametrize("record", [None, "{not json", '["a list"]'])
+def test_a_program_whose_record_is_missing_or_unreadable_is_kept(tmp_path, record):
+    """Without a record to compare with, the program there may be a verified one: keep it."""
+    from pbrlang.synth.outputs import paths_for
+
+    (tmp_path / "t.pbr").write_text("move();\n")
+    if record is not None:
+        (tmp_path / "t.json").write_text(record)
+    new = {"status": "budget", "eval_reward": 0.1}
+    paths = paths_for(tmp_path, "t", new, overwrite=False)
+    assert paths.program == tmp_path / "t.2.pbr" and paths.kept == tmp_path / "t.pbr" and paths.unrecorded
+    assert paths_for(tmp_path, "t", new, overwrite=True).program == tmp_path / "t.pbr"
+    (tmp_path / "t.json").write_text(json.dumps({"status": "budget", "eval_reward": 0.0}))
+    assert paths_for(tmp_path, "t", new, overwrite=False).program == tmp_path / "t.pbr"  # a worse one is replaced
