@@ -41,3 +41,31 @@ def test_relative_links_resolve(page):
 def test_docs_do_not_speak_of_sessions():
     hits = [str(p.relative_to(ROOT)) for p in (ROOT / "docs").rglob("*.md") if "session" in p.read_text().lower()]
     assert not hits
+
+
+def test_the_frozenlake_trace_on_the_domain_page_is_what_run_prints(capsys, monkeypatch):
+    """docs/domains/writing-a-domain.md shows `pbrlang run ... --trace` of the example; the
+    trace table (all but the timing line) must be the one run prints today."""
+    import sys
+
+    from pbrlang.cli import main
+    from pbrlang.domains import base
+
+    monkeypatch.syspath_prepend(str(ROOT / "examples" / "frozenlake"))
+    import pbrlang_frozenlake
+
+    base.registered()
+    with pytest.MonkeyPatch.context() as m:
+        m.setattr(base, "_REGISTRY", dict(base._REGISTRY))
+        if "frozenlake" not in base._REGISTRY:
+            pbrlang_frozenlake.register_domains()
+        m.setenv("COLUMNS", "80")
+        monkeypatch.chdir(ROOT)
+        assert main(["run", "examples/frozenlake/frozenlake.pbr", "--env", "frozenlake", "--seed", "0", "--trace"]) == 0
+    printed = capsys.readouterr().out
+    page = (ROOT / "docs" / "domains" / "writing-a-domain.md").read_text()
+    command = "$ pbrlang run examples/frozenlake/frozenlake.pbr --env frozenlake --seed 0 --trace\n"
+    shown = page[page.index(command) + len(command):]
+    shown = shown[: shown.index("```")]
+    keep = lambda text: [ln.rstrip() for ln in text.splitlines() if "actions/s" not in ln]  # noqa: E731
+    assert keep(printed) == keep(shown), sys.stderr

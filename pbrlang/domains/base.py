@@ -300,24 +300,42 @@ def _load(entry_point: str) -> Callable[..., Domain]:
 
 
 _plugins_loaded = False
+_plugins_busy = False
+_plugins_done: set[str] = set()
+"""The entry points already run (``name = value``)."""
 
 
 def _load_builtin() -> None:
     # Registration modules are light: they import no simulator.
     from pbrlang.domains import registry, stock_ids  # noqa: F401
 
-    global _plugins_loaded
-    if not _plugins_loaded:
-        _plugins_loaded = True
-        _load_plugins()
+    global _plugins_loaded, _plugins_busy
+    if not _plugins_loaded and not _plugins_busy:
+        _plugins_busy = True  # a plugin's own lookups while it loads do not load plugins again
+        try:
+            _plugins_loaded = _load_plugins()
+        finally:
+            _plugins_busy = False
 
 
-def _load_plugins() -> None:
+def _load_plugins() -> bool:
     """Run the ``pbrlang.domains`` entry points of installed packages; a broken one is
-    named in a warning and skipped."""
+    named in a warning and skipped.  A plugin whose module is being imported right now
+    (a user's ``import plugin`` that imports pbrlang, which looks up a domain) is left
+    for a later lookup, once its module is whole; returns whether none was left."""
+    import sys
     from importlib.metadata import entry_points
 
+    complete = True
     for ep in entry_points(group=ENTRY_POINT_GROUP):
+        key = f"{ep.name} = {ep.value}"
+        if key in _plugins_done:
+            continue
+        module = sys.modules.get(ep.module)
+        if module is not None and getattr(getattr(module, "__spec__", None), "_initializing", False):
+            complete = False
+            continue
+        _plugins_done.add(key)
         try:
             obj = ep.load()
             if callable(obj):

@@ -19,6 +19,7 @@ def scratch_registry(monkeypatch):
     registered()
     monkeypatch.setattr(base, "_REGISTRY", dict(base._REGISTRY))
     monkeypatch.setattr(base, "_plugins_loaded", False)
+    monkeypatch.setattr(base, "_plugins_done", set())
 
 
 def _distribution(root, name: str, entry_points: dict[str, str], modules: dict[str, str]) -> None:
@@ -131,3 +132,28 @@ def test_import_pbrlang_imports_no_simulator_and_gymnasium_ids_need_no_domain_im
         assert gymnasium.make("pbrlang:pbrlang/Karel-Maze-v0", size=10).reset(seed=0)[0].shape == (10, 10, 16)
         """)
     assert r.returncode == 0, r.stderr
+
+
+def test_a_plugin_imported_first_by_the_user_still_registers(tmp_path):
+    """``import plugin`` (which imports Gymnasium and pbrlang; either looks up the domains to
+    register their Gymnasium ids) in a fresh interpreter once ran the plugin's entry point on its half-imported module: a warning,
+    and its domain stayed unknown."""
+    import subprocess
+    import sys
+
+    _distribution(tmp_path, "first_plugin", {"first": "first_plugin:register_domains"}, {
+        "first_plugin": """
+            import gymnasium  # as a Gymnasium plugin does: pbrlang registers its gym ids then
+
+            from pbrlang.domains.base import register
+
+            def register_domains():
+                register("first-maze", "pbrlang.domains.karel.tasks:Maze", summary="a small maze", size=6)
+            """,
+    })
+    code = ("import first_plugin\nfrom pbrlang.domains.base import make\n"
+            "print(make('first-maze').height)\n")
+    r = subprocess.run([sys.executable, "-W", "error::RuntimeWarning", "-c", code], capture_output=True, text=True,
+                       timeout=120, cwd=tmp_path, env={**__import__("os").environ, "PYTHONPATH": str(tmp_path)})
+    assert r.returncode == 0 and r.stdout.strip() == "6", r.stderr
+    assert "failed to load" not in r.stderr
