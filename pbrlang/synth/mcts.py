@@ -249,6 +249,12 @@ class PBRSket:
         start = time.perf_counter()
         limits = Limits(time_budget, max_candidates, should_stop)
         report = Progress(progress, interval=0.0)
+        inner = Progress(progress, interval=1.0)  # a round of large leaf searches can take minutes
+
+        def cut() -> bool:
+            inner.tick(self)  # the counts as of the last round, and the time now
+            return limits.cut()
+
         status = Status.BUDGET
         while True:
             if self.root.dead:
@@ -258,7 +264,7 @@ class PBRSket:
             if stop is not None:
                 status = stop
                 break
-            if self.round(limits.cut):
+            if self.round(cut):
                 status = Status.SOLVED
                 break
             report.tick(self)

@@ -272,3 +272,18 @@ def test_a_program_whose_record_is_missing_or_unreadable_is_kept(tmp_path, recor
     assert paths_for(tmp_path, "t", new, overwrite=True).program == tmp_path / "t.pbr"
     (tmp_path / "t.json").write_text(json.dumps({"status": "budget", "eval_reward": 0.0}))
     assert paths_for(tmp_path, "t", new, overwrite=False).program == tmp_path / "t.pbr"  # a worse one is replaced
+
+
+def test_synth_on_a_pipe_prints_progress_inside_a_long_mcts_round(tmp_path):
+    """One MCTS round of 300,000-candidate leaf searches outlasts the budget: the plain
+    progress lines must still come (they once came only between rounds)."""
+    task = tmp_path / "nopick.toml"
+    task.write_text(task_toml(env="karel-cleanhouse", actions=["move", "turnLeft", "turnRight", "put(marker)", "return"],
+                              predicates=["frontIsClear", "leftIsClear", "rightIsClear", "present(marker)"],
+                              sim_candidates=300_000, mcts_batch=2))
+    r = subprocess.run([sys.executable, "-m", "pbrlang", "synth", str(task), "--no-sketch", "--workers", "1",
+                        "--time-budget", "4", "--eval-seeds", "2", "--out", str(tmp_path)],
+                       capture_output=True, text=True, timeout=120, env={**os.environ, "PBRLANG_PROGRESS_S": "0.5"})
+    assert r.returncode == 3, r.stderr
+    progress = [line for line in r.stderr.splitlines() if line.startswith("nopick PBR, best reward")]
+    assert len(progress) >= 3, r.stderr
