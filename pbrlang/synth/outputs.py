@@ -114,7 +114,7 @@ class Paths(NamedTuple):
 def paths_for(out_dir: Path, name: str, record: dict, overwrite: bool) -> Paths:
     """Where the result ``record`` goes: ``<name>.pbr/.json``, or beside a better one."""
     prog, rec = out_dir / f"{name}.pbr", out_dir / f"{name}.json"
-    if overwrite or not prog.exists():
+    if overwrite or not prog.is_file():  # a directory in the way is no program to keep
         return Paths(prog, rec, None)
     old = existing_record(rec)
     # A program without a readable record may be a verified one whose record was lost or
