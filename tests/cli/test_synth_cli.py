@@ -237,3 +237,53 @@ def test_synth_on_a_pipe_prints_plain_progress_lines(tmp_path):
     progress = [line for line in lines if line.startswith("cleanhouse EnumR, best reward")]
     assert len(progress) >= 2 and all("candidates" in line and " s / 1.5 s" in line for line in progress)
     assert "evaluating the program on 3 seeds" in r.stderr
+
+
+@pytest.mark.parametrize("suite", ["synth", "bench"])
+@pytest.mark.parametrize("value", ["0", "-2", "100000"])
+def test_workers_out_of_range_is_refused_before_any_pool_starts(tmp_path, monkeypatch, capsys, suite, value):
+    """``--workers 100000`` once forked thousands of processes until memory ran out."""
+    import pbrlang.parallel
+    from pbrlang.cli import MAX_WORKERS, main
+
+    def no_pool(*_):
+        raise AssertionError("a worker pool was started")
+
+    monkeypatch.setattr(pbrlang.parallel, "_context", no_pool)
+    args = (["synth", str(TASKS / "harvester.toml"), "--no-sketch", "--time-budget", "1", "--out", str(tmp_path)]
+            if suite == "synth" else ["bench", "karel", "--out", str(tmp_path)])
+    assert main(args + ["--workers", value]) == 2
+    err = capsys.readouterr().err
+    want = "--workers must be at least 1" if int(value) < 1 else f"--workers must be at most {MAX_WORKERS}, got {value}"
+    assert want in err and "Traceback" not in err and "internal error" not in err, err
+
+
+@pytest.mark.parametrize("record", [None, "{not json", '["a list"]'])
+def test_a_program_whose_record_is_missing_or_unreadable_is_kept(tmp_path, record):
+    """Without a record to compare with, the program there may be a verified one: keep it."""
+    from pbrlang.synth.outputs import paths_for
+
+    (tmp_path / "t.pbr").write_text("move();\n")
+    if record is not None:
+        (tmp_path / "t.json").write_text(record)
+    new = {"status": "budget", "eval_reward": 0.1}
+    paths = paths_for(tmp_path, "t", new, overwrite=False)
+    assert paths.program == tmp_path / "t.2.pbr" and paths.kept == tmp_path / "t.pbr" and paths.unrecorded
+    assert paths_for(tmp_path, "t", new, overwrite=True).program == tmp_path / "t.pbr"
+    (tmp_path / "t.json").write_text(json.dumps({"status": "budget", "eval_reward": 0.0}))
+    assert paths_for(tmp_path, "t", new, overwrite=False).program == tmp_path / "t.pbr"  # a worse one is replaced
+
+
+def test_synth_on_a_pipe_prints_progress_inside_a_long_mcts_round(tmp_path):
+    """One MCTS round of 300,000-candidate leaf searches outlasts the budget: the plain
+    progress lines must still come (they once came only between rounds)."""
+    task = tmp_path / "nopick.toml"
+    task.write_text(task_toml(env="karel-cleanhouse", actions=["move", "turnLeft", "turnRight", "put(marker)", "return"],
+                              predicates=["frontIsClear", "leftIsClear", "rightIsClear", "present(marker)"],
+                              sim_candidates=300_000, mcts_batch=2))
+    r = subprocess.run([sys.executable, "-m", "pbrlang", "synth", str(task), "--no-sketch", "--workers", "1",
+                        "--time-budget", "4", "--eval-seeds", "2", "--out", str(tmp_path)],
+                       capture_output=True, text=True, timeout=120, env={**os.environ, "PBRLANG_PROGRESS_S": "0.5"})
+    assert r.returncode == 3, r.stderr
+    progress = [line for line in r.stderr.splitlines() if line.startswith("nopick PBR, best reward")]
+    assert len(progress) >= 3, r.stderr
