@@ -7,11 +7,13 @@ An example of :class:`pbrlang.domains.gymnasium.GymnasiumDomain` and of the
 from __future__ import annotations
 
 import copy
-
-from gymnasium.envs.toy_text.frozen_lake import FrozenLakeEnv
+from typing import TYPE_CHECKING
 
 from pbrlang.domains.base import register
 from pbrlang.domains.gymnasium import GymnasiumDomain, GymWorld
+
+if TYPE_CHECKING:
+    from gymnasium.envs.toy_text.frozen_lake import FrozenLakeEnv
 
 LEFT, DOWN, RIGHT, UP = range(4)  # FrozenLake's actions
 
@@ -76,7 +78,11 @@ def copy_slippery_lake(env: FrozenLakeEnv) -> FrozenLakeEnv:
 
 
 def make_domain(map_name: str = "4x4", slippery: bool = False) -> GymnasiumDomain:
-    """FrozenLake: from the top-left corner to the goal, never onto a hole."""
+    """FrozenLake: from the top-left corner to the goal, never onto a hole.  The env is
+    imported here, not at the top: pbrlang imports this module to register it, and that
+    must stay as light as the registry itself."""
+    from gymnasium.envs.toy_text.frozen_lake import FrozenLakeEnv
+
     if slippery:
         # a slippery step draws from the env's RNG, so the state includes it
         def state(w):
