@@ -601,6 +601,8 @@ def _synth_overrides(a: argparse.Namespace) -> dict[str, Any]:
     """The task settings given on the command line, held to the task file's bounds."""
     import math
 
+    if a.seed < 0:
+        raise UsageError(f"--seed must be at least 0, got {a.seed}")
     values = {"time_budget_s": a.time_budget, "max_candidates": a.max_candidates,
               "eval_seeds": a.eval_seeds, "lam": a.lam, "eval_scope": a.eval_scope}
     given = {key: (value, _OVERRIDE_FLAGS[key]) for key, value in values.items()}

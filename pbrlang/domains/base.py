@@ -266,6 +266,10 @@ def close_matches(id: str, n: int = 5) -> list[str]:
 def make(id: str, **env_args: Any) -> Domain:
     """Build the domain registered as ``id`` (or an alias); ``env_args`` override its defaults."""
     s, alias_args = resolve(id)
+    clash = sorted(k for k, v in env_args.items() if k in alias_args and v != alias_args[k])
+    if clash:
+        fixed = ", ".join(f"{k}={alias_args[k]!r}" for k in clash)
+        raise BadEnvArg(f"{id} fixes {fixed}; for other values use {s.id} with --env-arg")
     args = {**alias_args, **env_args}
     factory = _load(s.entry_point)
     domain = factory(**{**s.kwargs, **args})

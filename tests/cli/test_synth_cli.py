@@ -287,3 +287,8 @@ def test_synth_on_a_pipe_prints_progress_inside_a_long_mcts_round(tmp_path):
     assert r.returncode == 3, r.stderr
     progress = [line for line in r.stderr.splitlines() if line.startswith("nopick PBR, best reward")]
     assert len(progress) >= 3, r.stderr
+
+
+def test_a_negative_run_seed_is_refused_as_run_refuses_it():
+    r = pbr("synth", str(TASKS / "fourcorners.toml"), "--seed", "-1")
+    assert r.returncode == 2 and "--seed must be at least 0, got -1" in r.stderr and "Traceback" not in r.stderr

@@ -77,6 +77,9 @@ def test_aliases_name_a_domain_with_env_args():
     assert d.id == "minigrid-doorkey" and d.env_args == {"size": 5}
     assert make("MiniGrid-DoorKey-5x5-v0", max_steps=40).env_args == {"size": 5, "max_steps": 40}
     assert make("pbrlang/Karel-Maze-v0").id == "karel-maze"
+    assert make("MiniGrid-DoorKey-5x5-v0", size=5).env_args == {"size": 5}
+    with pytest.raises(base.BadEnvArg, match="fixes size=5; for other values use minigrid-doorkey"):
+        make("MiniGrid-DoorKey-5x5-v0", size=16)  # not a 16x16 room under the 5x5 name
     assert base.spec("MiniGrid-LockedRoom-v0").id == "minigrid-lockedroom"
     ids = {s.id for s in registered()}
     assert all(a.domain in ids and a.id not in ids for a in base.aliases())
