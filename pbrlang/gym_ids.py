@@ -1,7 +1,8 @@
 """pbrlang's domains as Gymnasium ids, registered without importing Gymnasium early.
 
 ``import pbrlang`` calls :func:`install`: if Gymnasium is imported already, every
-registered domain that declares a ``gym_id`` is registered with it at once; otherwise a
+registered domain is registered with it at once (as ``pbrlang/<domain-id>-v0``, and by
+its own ``gym_id`` where it declares one); otherwise a
 finder on ``sys.meta_path`` registers them right after Gymnasium's first import.  Either
 way ``gymnasium.make("pbrlang/Karel-Maze-v0")`` works after ``import pbrlang``, and
 ``gymnasium.make("pbrlang:pbrlang/Karel-Maze-v0")`` (which imports ``pbrlang``) with no
@@ -17,8 +18,19 @@ import sys
 import warnings
 
 
+TASK_ENV = "pbrlang.rl.env:TaskEnv"
+"""The one adapter that makes any domain a Gymnasium env (:mod:`pbrlang.rl.env`)."""
+
+
+def task_gym_id(domain_id: str) -> str:
+    """The adapter's Gymnasium id of a domain: ``karel-maze`` -> ``pbrlang/karel-maze-v0``."""
+    return f"pbrlang/{domain_id}-v0"
+
+
 def register_gym_envs() -> list[str]:
-    """Register every domain's Gymnasium id with Gymnasium (idempotent); returns them."""
+    """Register every domain with Gymnasium (idempotent): its own ``gym_id`` where it
+    declares one, and ``pbrlang/<domain-id>-v0`` through the adapter for every domain.
+    Returns the declared ids."""
     import gymnasium
 
     from pbrlang.domains.base import registered
@@ -30,6 +42,9 @@ def register_gym_envs() -> list[str]:
             if s.gym_id not in table:
                 gymnasium.register(id=s.gym_id, entry_point=s.gym_entry_point, kwargs={"task": s.id})
             ids.append(s.gym_id)
+        adapter_id = task_gym_id(s.id)
+        if adapter_id not in table:
+            gymnasium.register(id=adapter_id, entry_point=TASK_ENV, kwargs={"task": s.id})
     return ids
 
 

@@ -132,6 +132,20 @@ class Domain(ABC):
         """
         return None
 
+    observation_high: int = 255
+    """A bound on the entries of :meth:`observation` (integers in 0..this)."""
+
+    def observation(self, world: World) -> Any:
+        """The domain's own state tensor, a fixed-shape numpy array of small non-negative
+        integers (Karel: LEAPS's ``H x W x 16`` booleans; MiniGrid: its ``W x H x 3`` full-grid
+        encoding with the agent drawn in): what a neural policy on raw states reads
+        (:mod:`pbrlang.rl.env`).  The default is the world's own ``observation()``;
+        NotImplementedError for a domain whose worlds have none."""
+        own = getattr(world, "observation", None)
+        if own is None:
+            raise NotImplementedError(f"{self.id or type(self).__name__} has no raw observation")
+        return own()
+
     def episode_extras(self, world: World) -> dict[str, float]:
         """Domain-specific numbers reported per episode (e.g. MiniGrid's raw reward)."""
         return {}

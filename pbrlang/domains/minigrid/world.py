@@ -59,7 +59,7 @@ class MiniGridWorld:
     """One episode: MiniGrid's environment plus the episode's bookkeeping."""
 
     __slots__ = ("env", "done", "success", "raw_reward", "subgoal", "end_test", "movable", "held", "shared",
-                 "memos", "contents", "sights", "moves")
+                 "memos", "contents", "sights", "moves", "encodings")
 
     def __init__(self, env, subgoal: Subgoal | None = None):
         self.env = env
@@ -91,6 +91,9 @@ class MiniGridWorld:
         """What MiniGrid's ``step`` did for (x, y, direction, action) on the current grid,
         for the turns and moves, whose effect is a function of these alone; None for an
         environment whose ``step`` does more."""
+        self.encodings: dict[tuple, Any] = {}
+        """MiniGrid's full-grid encoding (without the agent) per grid contents, for
+        :meth:`observation` (shared by the copies of one start, like ``memos``)."""
         self._enter_grid()
 
     def copy(self) -> "MiniGridWorld":
@@ -104,6 +107,7 @@ class MiniGridWorld:
         new.movable, new.held = self.movable, self.held
         new.done, new.success, new.raw_reward = self.done, self.success, self.raw_reward
         new.memos, new.contents, new.sights, new.moves = self.memos, self.contents, self.sights, self.moves
+        new.encodings = self.encodings
         new.shared = self.shared = True
         return new
 
@@ -217,6 +221,21 @@ class MiniGridWorld:
             if obj is not None and not obj.see_behind():
                 break
         return seen
+
+    def observation(self) -> Any:
+        """The full grid as MiniGrid encodes it (``W x H x 3`` uint8: object, colour,
+        state per cell) with the agent drawn in as (agent, red, direction), the input a
+        fully observing MiniGrid agent gets.  The grid part is encoded once per contents."""
+        from minigrid.core.constants import COLOR_TO_IDX, OBJECT_TO_IDX
+
+        env = self.env
+        grid = self.encodings.get(self.contents)
+        if grid is None:
+            grid = self.encodings[self.contents] = env.grid.encode()
+        out = grid.copy()
+        x, y = env.agent_pos
+        out[x, y] = (OBJECT_TO_IDX["agent"], COLOR_TO_IDX["red"], env.agent_dir)
+        return out
 
     def snapshot(self) -> tuple:
         """Everything the future depends on: the cycle key (pose, carried object, grid,

@@ -1,0 +1,1 @@
+"""Reinforcement learning on pbrlang tasks: Gymnasium adapter, programs as policies, DRL baselines."""
