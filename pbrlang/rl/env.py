@@ -55,6 +55,8 @@ class TaskEnv(gym.Env):
         self.render_mode = render_mode
         self.horizon = horizon
         sig = self.domain.signature
+        self.actions = [(n, tuple(a)) for n, a in actions]
+        """The ground skill ``(name, args)`` of each action index."""
         self.action_names = [f"{n}({', '.join(a)})" if a else n for n, a in actions]
         self._skills = [(self.domain.skill(n), a) for n, a in actions]
         self.action_space = spaces.Discrete(len(actions))
