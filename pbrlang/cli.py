@@ -1,4 +1,4 @@
-"""The ``pbrlang`` command: run, check, fmt, envs.
+"""The ``pbrlang`` command: run, check, fmt, synth, bench, baseline, envs.
 
 Bad input (a syntax error, an unknown env id, a bad env arg) prints a positioned
 one-screen error on stderr and exits with status 2; never a traceback.  Set
@@ -158,6 +158,10 @@ def cmd_run(a: argparse.Namespace) -> int:
     from pbrlang.runtime.outcome import Budget
 
     seeds = _run_seeds(a)
+    if a.program.endswith(".zip"):
+        from pbrlang.rl.command import cmd_run_model
+
+        return cmd_run_model(a, seeds)
     for flag, value in (("--horizon", a.horizon), ("--fuel", a.fuel)):
         if value is not None and value < 1:
             raise UsageError(f"{flag} must be at least 1, got {value}")
@@ -914,8 +918,8 @@ def build_parser() -> argparse.ArgumentParser:
         sp.add_argument("--env-arg", action="append", default=[], metavar="K=V", help="domain setting, e.g. size=100 (repeatable)")
         sp.add_argument("--lib", metavar="DIR", help="library directory for imports (default: the program's directory)")
 
-    r = sub.add_parser("run", help="run a program on a domain over seeds")
-    r.add_argument("program", metavar="PROG")
+    r = sub.add_parser("run", help="run a program (or a model saved by `pbrlang baseline`) on a domain over seeds")
+    r.add_argument("program", metavar="PROG", help="a .pbr program, or a MODEL.zip of `pbrlang baseline`")
     env_args(r, True)
     g = r.add_mutually_exclusive_group()
     g.add_argument("--seeds", type=int, default=10, metavar="N", help="evaluate on seeds 0..N-1 (default 10, at most 1,000,000)")
@@ -1001,11 +1005,33 @@ def build_parser() -> argparse.ArgumentParser:
                         "cell comes from the last file that has it)")
     b.set_defaults(func=cmd_bench)
 
+    bl = sub.add_parser("baseline", help="train a deep-RL baseline on a task file (PPO; needs the rl extra)",
+                        description="Train the paper's DRL (ppo: PPO on the raw state) or DRL-abs (ppo-abs: recurrent "
+                        "PPO on the abstract state) baseline on a task, then evaluate it on the task's evaluation seeds. "
+                        "Needs the rl extra: pip install 'pbrlang[rl]'.")
+    bl.add_argument("method", metavar="METHOD", help="ppo or ppo-abs")
+    bl.add_argument("task", metavar="TASK.toml")
+    bl.add_argument("--timesteps", type=int, default=500_000, metavar="N", help="training timesteps (default 500000)")
+    bl.add_argument("--seed", type=int, default=0, help="training seed (default 0)")
+    bl.add_argument("--workers", type=int, default=1, metavar="N", help="vectorised envs, one process each when N > 1 (default 1)")
+    bl.add_argument("--eval-seeds", type=int, metavar="N", help="evaluation seeds 0..N-1 (default: the task's; 0 skips)")
+    bl.add_argument("--out", metavar="DIR", help="output directory (default: the task's out_dir)")
+    bl.add_argument("--json", action="store_true", help="print the run record as one JSON object")
+    bl.add_argument("--time-budget", type=float, metavar="S", help="stop training after S seconds")
+    bl.add_argument("--env-arg", action="append", default=[], metavar="K=V")
+    bl.set_defaults(func=_cmd_baseline)
+
     e = sub.add_parser("envs", help="list domains, or print one's signature")
     e.add_argument("--show", metavar="ID", help="print the signature of domain ID in .pbr syntax")
     e.add_argument("--env-arg", action="append", default=[], metavar="K=V")
     e.set_defaults(func=cmd_envs)
     return p
+
+
+def _cmd_baseline(a: argparse.Namespace) -> int:
+    from pbrlang.rl.command import cmd_baseline
+
+    return cmd_baseline(a)
 
 
 def main(argv: list[str] | None = None) -> int:
