@@ -40,8 +40,8 @@ class ProgramPolicy:
     """Drives a :class:`TaskEnv` with a linked program (see the module docstring).
 
     ``act()`` returns the env's action index of the program's next skill call, or None
-    once the program has stopped; ``status`` then says how (finished, returned, a budget,
-    terminated)."""
+    once the program has stopped; ``status`` says how (finished, returned, a budget,
+    terminated), also when the loop stopped at the env's end before asking again."""
 
     def __init__(self, program: A.Program, env: TaskEnv, budget: Budget = Budget()):
         self.program = program
@@ -50,7 +50,8 @@ class ProgramPolicy:
         self.procs = {p.name: p for p in program.procedures}
         self._index = {ground: i for i, ground in enumerate(self.env.actions)}
         self._preds: dict[str, object] = {}
-        self.status: Status | None = None
+        self._status: Status | None = None
+        self.steps = self.iterations = 0
         self._run: Iterator[int] | None = None
 
     @classmethod
@@ -66,7 +67,7 @@ class ProgramPolicy:
 
     def reset(self) -> None:
         """Start the program from the top (call after ``env.reset``)."""
-        self.status = None
+        self._status = None
         self.steps = self.iterations = 0
         self._run = self._main()
 
@@ -75,7 +76,7 @@ class ProgramPolicy:
         ``observation`` is accepted for the usual policy call shape and not needed."""
         if self._run is None:
             self.reset()
-        if self.status is not None:
+        if self._status is not None:
             return None
         try:
             return next(self._run)
@@ -86,11 +87,21 @@ class ProgramPolicy:
     def _main(self) -> Iterator[int]:
         try:
             yield from self._seq(self.program.body, {}, 0)
-            self.status = Status.FINISHED
+            self._status = Status.FINISHED
         except _Return:
-            self.status = Status.RETURNED
+            self._status = Status.RETURNED
         except _Stop as stop:
-            self.status = stop.status
+            self._status = stop.status
+
+    @property
+    def status(self) -> Status | None:
+        """How the program stopped, or None while it runs."""
+        if self._status is None and self.steps:
+            if self.env.world.done:
+                return Status.TERMINATED
+            if self.steps >= self.budget.horizon:
+                return Status.HORIZON
+        return self._status
 
     def _cond(self, c: A.Cond, env: dict[str, str]) -> bool:
         if isinstance(c, A.Pred):

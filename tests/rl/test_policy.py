@@ -64,6 +64,7 @@ def test_status_and_end_of_program():
     while (action := policy.act()) is not None:
         if env.step(action)[2]:
             break
+    assert policy.status is Status.TERMINATED  # before the program is asked again
     assert policy.act() is None and policy.status is Status.TERMINATED
 
 
