@@ -15,6 +15,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import signal
 import statistics
 import time
 import zipfile
@@ -68,6 +69,15 @@ def make_env(task: str, observation: str, **env_args: Any) -> gym.Env:
     if observation == "raw" and len(env.observation_space.shape) == 3:
         return ChannelsFirst(env)
     return env
+
+
+def _worker_env(**kwargs: Any) -> gym.Env:
+    """:func:`make_env` in a worker process of a vectorised env, deaf to SIGINT and SIGTERM:
+    a Ctrl-C reaches the whole process group, and the main process alone stops the run
+    (it saves the model, then closes the workers)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    return make_env(**kwargs)
 
 
 def rollout_steps(timesteps: int, workers: int) -> int:
@@ -139,10 +149,10 @@ def train(method: str, task: str, timesteps: int, seed: int, workers: int, time_
     torch.set_num_threads(THREADS)
     observation = METHODS[method].observation
     args = dict(env_args or {})
-    vec_cls, vec_kwargs = DummyVecEnv, None
+    factory, vec_cls, vec_kwargs = make_env, DummyVecEnv, None
     if workers > 1:
-        vec_cls, vec_kwargs = SubprocVecEnv, {"start_method": "forkserver"}
-    env = make_vec_env(make_env, n_envs=workers, seed=seed, vec_env_cls=vec_cls, vec_env_kwargs=vec_kwargs,
+        factory, vec_cls, vec_kwargs = _worker_env, SubprocVecEnv, {"start_method": "forkserver"}
+    env = make_vec_env(factory, n_envs=workers, seed=seed, vec_env_cls=vec_cls, vec_env_kwargs=vec_kwargs,
                        env_kwargs={"task": task, "observation": observation, **args})
     n_steps = rollout_steps(timesteps, workers)
     model = build(method, env, seed, n_steps)

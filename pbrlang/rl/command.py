@@ -49,11 +49,12 @@ def cmd_baseline(a: argparse.Namespace) -> int:
         raise UsageError(f"{a.task}: {e}") from None
     eval_seeds = a.eval_seeds if a.eval_seeds is not None else task.eval_seeds
     out_dir = Path(a.out if a.out else task.output_dir())
-    stem = f"{task.name or Path(a.task).stem}-{a.method}-seed{a.seed}"
+    name = task.name or Path(a.task).stem
+    stem = f"{name}-{a.method}-seed{a.seed}"
     model_path, record_path = out_dir / f"{stem}.zip", out_dir / f"{stem}.json"
     start = time.perf_counter()
     with Stops() as stops:
-        view = _TrainingView(a.timesteps, f"{a.method} on {stem.rsplit('-', 2)[0]}", enabled=not a.json)
+        view = _TrainingView(a.timesteps, f"{a.method} on {name}", enabled=not a.json)
         try:
             trained = B.train(a.method, a.task, a.timesteps, a.seed, a.workers, a.time_budget,
                               stops.requested, view.update, env_args=cli_args)
@@ -70,7 +71,7 @@ def cmd_baseline(a: argparse.Namespace) -> int:
             finally:
                 bar.close()
     record = {
-        "task": task.name or Path(a.task).stem,
+        "task": name,
         "task_file": a.task,
         "env": task.env,
         "env_args": env_args,
