@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import multiprocessing as mp
+import sys
 from pathlib import Path
 
 import pytest
@@ -26,6 +27,7 @@ EXAMPLE = REPO / "examples" / "frozenlake"
 def test_fork_by_default_and_forkserver_once_a_fork_unsafe_domain_was_made(monkeypatch):
     monkeypatch.delenv(parallel.START_METHOD_VAR, raising=False)
     monkeypatch.setattr(base, "_FORK_UNSAFE", set())
+    monkeypatch.delitem(sys.modules, "torch", raising=False)  # the rl tests import it in this process
     assert start_method() == "fork"
     make("karel-maze")
     assert start_method() == "fork"  # Karel (and MiniGrid) are fork-safe
