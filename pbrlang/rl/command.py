@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -48,7 +49,7 @@ def cmd_baseline(a: argparse.Namespace) -> int:
     except ValueError as e:
         raise UsageError(f"{a.task}: {e}") from None
     eval_seeds = a.eval_seeds if a.eval_seeds is not None else task.eval_seeds
-    out_dir = Path(a.out if a.out else task.output_dir())
+    out_dir = Path(os.path.normpath(a.out if a.out else task.output_dir()))
     name = task.name or Path(a.task).stem
     stem = f"{name}-{a.method}-seed{a.seed}"
     model_path, record_path = out_dir / f"{stem}.zip", out_dir / f"{stem}.json"
