@@ -23,8 +23,9 @@ from pathlib import Path
 from typing import Callable
 
 from pbrlang.bench import ROOT, _isolated, _load, link, malformed, recorded, save
-from pbrlang.domains.base import make
+from pbrlang.domains.base import make, registered
 from pbrlang.fileio import write_atomic
+from pbrlang.lang.errors import PbrError
 from pbrlang.lang.parser import parse
 from pbrlang.parallel import evaluator
 from pbrlang.runtime.outcome import Budget
@@ -273,6 +274,7 @@ def render(path: str, data: dict, page_dir: Path) -> str:
                      + (f"{min(larger):.3f}–{max(larger):.3f}" if larger else "-") + " |")
     changed = [f"{n}: " + ", ".join(f"{k} = {v}" for k, v in o.items())
                for n, o in rec.get("scratch_overrides", {}).items() if n in rec["scratch_tasks"]]
+    handwritten = _handwritten_steps(rec["curriculum"])
     programs = Path(path).parent / "minigrid" / "trial0"
     lines += [
         "",
@@ -282,6 +284,10 @@ def render(path: str, data: dict, page_dir: Path) -> str:
         "directly or not. Paper time: Table 8. Without curriculum: full PBR, no library, the same budget"
         + (f" ({'; '.join(changed)})" if changed else "") + ". Larger rooms: the lowest and highest reward of "
         "the trials' programs on the rooms of the last table."
+        + (f" **A hand-written decomposition:** {len(handwritten)} of the curriculum's {len(steps)} steps "
+           f"({', '.join(handwritten)}) are sub-tasks whose rewards or start states were written by hand for "
+           "this curriculum, not the paper's environments; the result says what that decomposition reaches, "
+           "not what the curriculum reaches from the tasks' own rewards." if handwritten else "")
         + (f" The steps and why they are cut so: [MiniGrid domains]"
            f"({link(str(ROOT / 'docs' / 'domains' / 'minigrid.md'), page_dir)})." if default else ""),
         "",
@@ -329,6 +335,17 @@ def render(path: str, data: dict, page_dir: Path) -> str:
 
 def _trials(n: int) -> str:
     return f"{n} trial" + ("s" if n > 1 else "")
+
+
+def _handwritten_steps(curriculum: str) -> list[str]:
+    """The curriculum's steps whose domain is a hand-written sub-task (registry group
+    ``curriculum``), read from its task files; none if they are gone."""
+    try:
+        tasks = [load_task(f) for f in load_curriculum(ROOT / curriculum).tasks]
+    except (OSError, PbrError):
+        return []
+    groups = {s.id: s.group for s in registered()}
+    return [t.name for t in tasks if groups.get(t.env) == "curriculum"]
 
 
 def page_from(paths: list[Path], page_dir: Path) -> str:

@@ -67,5 +67,5 @@ def test_the_frozenlake_trace_on_the_domain_page_is_what_run_prints(capsys, monk
     command = "$ pbrlang run examples/frozenlake/frozenlake.pbr --env frozenlake --seed 0 --trace\n"
     shown = page[page.index(command) + len(command):]
     shown = shown[: shown.index("```")]
-    keep = lambda text: [ln.rstrip() for ln in text.splitlines() if "actions/s" not in ln]  # noqa: E731
-    assert keep(printed) == keep(shown), sys.stderr
+    trace = lambda text: [ln.rstrip() for ln in text[: text.index("on frozenlake (")].splitlines()]  # noqa: E731
+    assert trace(printed) == trace(shown), sys.stderr  # the summary's widths follow its timing
