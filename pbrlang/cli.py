@@ -547,11 +547,15 @@ def _synth_report(a: argparse.Namespace, s, out_dir: Path, stops) -> int:
     from pbrlang.synth import driver
 
     r = s.record
+    from pbrlang.synth.outputs import OutputError
+
     try:
         paths = driver.write_outputs(s, out_dir, a.annotate, overwrite=a.overwrite)
     except OSError as e:
         paths = None
         why = e.strerror or str(e)
+    except OutputError as e:
+        paths, why = None, str(e)
     if a.json:
         print(json.dumps(r))
     else:
@@ -740,6 +744,7 @@ def _synth_curriculum(a: argparse.Namespace, C, overrides: dict[str, Any]) -> in
         return None, _plain_progress(task, label)
 
     def eval_progress(n: int) -> None:
+        stops.evaluating = True  # a step's evaluation: the first Ctrl-C skips it, as for one task
         if stops.skip_evaluation:
             raise driver.EvaluationSkipped
 

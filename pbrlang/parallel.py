@@ -11,11 +11,13 @@ leaf and per attempt exactly what the serial classes give.
 
 from __future__ import annotations
 
+import atexit
 import multiprocessing as mp
 import os
 import signal
 import sys
 import time
+import weakref
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures import wait as wait_futures
 from typing import Callable, Iterable
@@ -63,11 +65,12 @@ def _rebuild(s: DomainSpec, env_args: dict) -> Domain:
     return make(s.id, **env_args)
 
 
-def _worker_signals(stop=None, main: int | None = None) -> None:
+def _worker_signals(main: int | None = None) -> None:
     """A worker passes SIGINT and SIGTERM on to the main process, which stops the run,
     writes its results and ends the workers; the worker itself does not die of them (a
-    reply the main process waits for is never lost) but stops its current work when it
-    shares the pool's ``stop`` event.  So a signal to the whole process group (Ctrl-C,
+    reply the main process waits for is never lost); the main process then stops its
+    work through the pool's ``stop`` event (a handler must not take that event's lock:
+    the worker may hold it when the signal arrives).  So a signal to the whole process group (Ctrl-C,
     ``timeout``, systemd, a scheduler) or to any one worker ends the run the same way.
     The pools end their workers with SIGKILL.  ``main`` is the main process (under
     forkserver a worker's parent is the fork server), default the parent."""
@@ -75,13 +78,44 @@ def _worker_signals(stop=None, main: int | None = None) -> None:
     main = parent if main is None else main
 
     def forward(signum, frame):
-        if stop is not None:
-            stop.set()
         if os.getppid() == parent:  # not a process that adopted an orphan
             os.kill(main, signum)
 
     signal.signal(signal.SIGINT, forward)
     signal.signal(signal.SIGTERM, forward)
+
+
+def _run_worker(target, inherited: list, *args) -> None:
+    """A worker's entry: under fork it inherits the main process's ends of its own and
+    earlier workers' pipes, which it closes, so it sees EOF when the main process dies."""
+    for conn in inherited:
+        conn.close()
+    target(*args)
+
+
+def _start_worker(ctx, target, args: tuple, conns: list, procs: list) -> None:
+    """Start a worker process on a new pipe; its end joins ``conns``, the process ``procs``."""
+    parent, child = ctx.Pipe()
+    inherited = [parent, *conns] if ctx.get_start_method() == "fork" else []
+    p = ctx.Process(target=_run_worker, args=(target, inherited, child, *args), daemon=True)
+    p.start()
+    child.close()
+    conns.append(parent)
+    procs.append(p)
+    _WORKERS.add(p)
+
+
+_WORKERS: "weakref.WeakSet" = weakref.WeakSet()
+"""Worker processes started here and not yet collected."""
+
+
+@atexit.register
+def _kill_workers() -> None:
+    """End workers still running at exit, before multiprocessing's own exit hook (registered
+    earlier, so run later) would wait for them: a worker passes SIGTERM on instead of dying."""
+    for p in list(_WORKERS):
+        if p.is_alive():
+            p.kill()
 
 
 class WorkerLost(RuntimeError):
@@ -129,7 +163,7 @@ class PoolEvaluator:
         ev = Evaluation()
         s = spec(domain.id)
         pool = ProcessPoolExecutor(self.workers, mp_context=_context(s), initializer=_worker_signals,
-                                   initargs=(None, os.getpid()))
+                                   initargs=(os.getpid(),))
         try:
             futures = [pool.submit(_evaluate_chunk, s, domain.env_args, program, c, budget) for c in chunks]
             for f, c in zip(futures, chunks):
@@ -159,7 +193,7 @@ def evaluator(workers: int):
 def _leaf_worker(conn, stop, main: int, s: DomainSpec, env_args: dict, config, low: str) -> None:
     from pbrlang.synth.leaves import LeafWorker
 
-    _worker_signals(stop, main)
+    _worker_signals(main)
     leaves = LeafWorker(_rebuild(s, env_args), config, low, stop.is_set)
     waiting = lambda: conn.poll() or stop.is_set()  # noqa: E731
     try:
@@ -203,12 +237,7 @@ class PoolLeaves:
         ctx = _context(self.args[0])
         self.stop = ctx.Event()
         for _ in range(self.workers):
-            parent, child = ctx.Pipe()
-            p = ctx.Process(target=_leaf_worker, args=(child, self.stop, os.getpid(), *self.args), daemon=True)
-            p.start()
-            child.close()
-            self.conns.append(parent)
-            self.procs.append(p)
+            _start_worker(ctx, _leaf_worker, (self.stop, os.getpid(), *self.args), self.conns, self.procs)
             self.progress.append({})
 
     def simulate(self, requests: list[tuple[tuple, int]], cut: Callable[[], bool] | None = None) -> list:
@@ -267,7 +296,7 @@ class PoolLeaves:
 def _attempt_worker(conn, main: int, s: DomainSpec, env_args: dict, sketch, method: str) -> None:
     from pbrlang.synth.driver import Search
 
-    _worker_signals(main=main)
+    _worker_signals(main)
     domain = _rebuild(s, env_args)  # kept from one attempt to the next, with its cache of starts
     while True:
         msg = conn.recv()
@@ -304,12 +333,7 @@ class PoolAttempts:
         s = spec(env)
         ctx = _context(s)
         for _ in range(max(1, workers)):
-            parent, child = ctx.Pipe()
-            p = ctx.Process(target=_attempt_worker, args=(child, os.getpid(), s, env_args, sketch, method), daemon=True)
-            p.start()
-            child.close()
-            self.conns.append(parent)
-            self.procs.append(p)
+            _start_worker(ctx, _attempt_worker, (os.getpid(), s, env_args, sketch, method), self.conns, self.procs)
 
     def idle(self) -> int:
         """How many workers have no attempt."""
