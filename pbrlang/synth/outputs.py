@@ -58,7 +58,7 @@ class OutputLock:
         if fcntl is None:
             return self
         try:
-            fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0), 0o644)  # never a planted link
         except OSError as e:
             raise OutputError(f"{self.path}: cannot create the lock file: {e.strerror or e}") from None
         try:

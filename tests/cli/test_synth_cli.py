@@ -292,3 +292,14 @@ def test_synth_on_a_pipe_prints_progress_inside_a_long_mcts_round(tmp_path):
 def test_a_negative_run_seed_is_refused_as_run_refuses_it():
     r = pbr("synth", str(TASKS / "fourcorners.toml"), "--seed", "-1")
     assert r.returncode == 2 and "--seed must be at least 0, got -1" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_a_symlink_planted_as_the_lock_file_is_refused_and_its_target_untouched(tmp_path):
+    target = tmp_path / "precious.txt"
+    target.write_text("keep me")
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / ".fourcorners.lock").symlink_to(target)
+    r = pbr("synth", str(TASKS / "fourcorners.toml"), "--out", str(out), "--time-budget", "5")
+    assert r.returncode == 2 and "lock file" in r.stderr and "Traceback" not in r.stderr
+    assert target.read_text() == "keep me"
