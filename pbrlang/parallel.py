@@ -194,8 +194,12 @@ def _leaf_worker(conn, stop, main: int, s: DomainSpec, env_args: dict, config, l
     from pbrlang.synth.leaves import LeafWorker
 
     _worker_signals(main)
-    leaves = LeafWorker(_rebuild(s, env_args), config, low, stop.is_set)
-    waiting = lambda: conn.poll() or stop.is_set()  # noqa: E731
+    parent = os.getppid()
+    # a search also ends if the main process has died (this worker was then adopted): an
+    # orphan must not go on searching until its request is done
+    cut = lambda: stop.is_set() or os.getppid() != parent  # noqa: E731
+    leaves = LeafWorker(_rebuild(s, env_args), config, low, cut)
+    waiting = lambda: conn.poll() or cut()  # noqa: E731
     try:
         while True:
             while not waiting() and leaves.think_ahead(waiting):
@@ -298,24 +302,27 @@ def _attempt_worker(conn, main: int, s: DomainSpec, env_args: dict, sketch, meth
 
     _worker_signals(main)
     domain = _rebuild(s, env_args)  # kept from one attempt to the next, with its cache of starts
-    while True:
-        msg = conn.recv()
-        if msg is None:
-            break
-        if msg[0] != "run":
-            continue  # the stop of an attempt that had already ended
-        _, k, task, run_seed = msg
-        last = [0.0]
+    try:
+        while True:
+            msg = conn.recv()
+            if msg is None:
+                break
+            if msg[0] != "run":
+                continue  # the stop of an attempt that had already ended
+            _, k, task, run_seed = msg
+            last = [0.0]
 
-        def progress(search, k=k, last=last) -> None:
-            now = time.perf_counter()
-            if now - last[0] >= 0.25:
-                last[0] = now
-                conn.send(("progress", k, search.stats.candidates, search.best_reward))
+            def progress(search, k=k, last=last) -> None:
+                now = time.perf_counter()
+                if now - last[0] >= 0.25:
+                    last[0] = now
+                    conn.send(("progress", k, search.stats.candidates, search.best_reward))
 
-        result, extra = Search(task, domain, sketch, run_seed, method, 1).run(progress, conn.poll)
-        conn.send(("done", k, result, extra))
-    conn.close()
+            # a stop message, or the main process's end of the pipe closing, ends the search
+            result, extra = Search(task, domain, sketch, run_seed, method, 1).run(progress, conn.poll)
+            conn.send(("done", k, result, extra))
+    except (EOFError, OSError):
+        pass  # the main process has gone
     os._exit(0)  # not freeing the searches' objects one by one: that can take seconds
 
 

@@ -130,3 +130,53 @@ def test_what_each_signal_asks_for():
     late.evaluating = True  # the search had ended by itself
     late._handle(signal.SIGINT, None)
     assert late.skip_evaluation
+
+
+def gone(pid: int) -> bool:
+    """The process has exited (a zombie left for its new parent to reap counts as exited)."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except FileNotFoundError:
+        return True
+    return state in ("Z", "X")
+
+
+def test_workers_end_when_the_main_process_is_killed_outright(tmp_path):
+    """SIGKILL gives the main process no chance to end its workers: each sees its pipe to
+    the main process close (no worker holds another's end) and exits by itself."""
+    proc = start(tmp_path, "--workers", "2")
+    workers = [int(p) for p in Path(f"/proc/{proc.pid}/task/{proc.pid}/children").read_text().split()]
+    assert len(workers) == 2
+    proc.kill()
+    proc.wait(timeout=10)  # not communicate(): a worker still alive holds its pipes open
+    proc.stdout.close()
+    proc.stderr.close()
+    deadline = time.perf_counter() + STOP_S
+    while time.perf_counter() < deadline and not all(gone(w) for w in workers):
+        time.sleep(0.05)
+    assert all(gone(w) for w in workers), [w for w in workers if not gone(w)]
+
+
+def test_a_program_that_leaves_its_workers_running_still_exits_at_once():
+    """Workers pass SIGTERM on instead of dying of it, so multiprocessing's exit-time
+    terminate-and-join would wait for them for ever; pbrlang's exit hook kills them first."""
+    code = (
+        "import os, time\n"
+        "from pbrlang import parallel\n"
+        "def idle(conn):\n"
+        "    parallel._worker_signals()\n"
+        "    conn.recv()\n"
+        "if __name__ == '__main__':\n"
+        "    ctx = parallel.mp.get_context('fork')\n"
+        "    conns, procs = [], []\n"
+        "    for _ in range(2):\n"
+        "        parallel._start_worker(ctx, idle, (), conns, procs)\n"
+        "    time.sleep(0.3)\n"
+        "    print(*(p.pid for p in procs), flush=True)\n"
+    )
+    script_started = time.perf_counter()
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert time.perf_counter() - script_started < STOP_S + 5
+    workers = [int(w) for w in done.stdout.split()]
+    assert len(workers) == 2 and all(gone(w) for w in workers)
