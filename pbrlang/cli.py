@@ -93,6 +93,7 @@ def load_checked(path: str, domain=None, library: str | None = None):
         loaded.program,
         domain.signature if domain is not None else None,
         imported=loaded.imported,
+        origins=loaded.origins,
         file=loaded.file,
         source=loaded.source,
     )

@@ -159,13 +159,17 @@ def check(
     signature: Signature | None = None,
     *,
     imported: tuple[A.ProcDef, ...] = (),
+    origins: tuple[tuple[str, str], ...] = (),
     file: str = "<input>",
     source: str | None = None,
 ) -> None:
     """Raise :class:`PbrError` listing every problem; return quietly if there is none.
 
     ``signature`` is the domain's; without one, the program's own declarations are
-    used (and with neither, only procedures and their arities are checked).
+    used (and with neither, only procedures and their arities are checked).  Imported
+    procedures are checked against ``signature`` too, where one is given (a library is
+    written for a domain, not for the program's declarations); ``origins`` holds the
+    file and source of each, so their errors point into the library file.
     """
     own = declared_signature(program)
     sig = signature if signature is not None else own
@@ -174,24 +178,28 @@ def check(
     c.errors.extend(structure_errors(program, file, source))
     if signature is not None:
         _check_declarations(program, signature, c)
-    for p in tuple(imported) + program.procedures:
+    libs = [_Checker(sig, procs, *origin) for origin in origins]
+    libs += [c] * (len(imported) - len(libs))
+    for p, pc in zip(tuple(imported) + program.procedures, libs + [c] * len(program.procedures)):
         if p.name in procs:
-            c.err(f"procedure {p.name!r} is defined twice", p)
+            pc.err(f"procedure {p.name!r} is defined twice", p)
         elif sig.skill(p.name) is not None:
-            c.err(f"procedure {p.name!r} has the name of a skill", p)
+            pc.err(f"procedure {p.name!r} has the name of a skill", p)
         procs[p.name] = p
     permissive = signature is None and not (program.types or program.predicates or program.skills)
     if permissive:
         _check_procedure_calls(program, procs, c)
     else:
-        for p in program.procedures:
+        checked = list(zip(imported, libs)) if signature is not None else []
+        for p, pc in checked + [(p, c) for p in program.procedures]:
             for prm in p.params:
                 if prm.type is not None and not any(t == prm.type for t, _ in sig.types):
-                    c.err(f"unknown type {prm.type!r} for parameter {prm.name!r}", prm)
-            c.stmts(p.body, {prm.name: prm.type for prm in p.params})
+                    pc.err(f"unknown type {prm.type!r} for parameter {prm.name!r}", prm)
+            pc.stmts(p.body, {prm.name: prm.type for prm in p.params})
         c.stmts(program.body, {})
-    if c.errors:
-        raise PbrError(c.errors)
+    errors = [e for lib in dict.fromkeys(libs) if lib is not c for e in lib.errors] + c.errors
+    if errors:
+        raise PbrError(errors)
 
 
 def _check_procedure_calls(program: A.Program, procs: dict[str, A.ProcDef], c: _Checker) -> None:

@@ -30,6 +30,9 @@ class Loaded:
     source: str
     file: str
     imported: tuple[A.ProcDef, ...] = ()
+    origins: tuple[tuple[str, str], ...] = ()
+    """The library file and source of each imported procedure, in the same order (for
+    errors positioned where the procedure is written)."""
 
     def linked(self) -> A.Program:
         """The program with imported procedures added (what the interpreter runs)."""
@@ -68,7 +71,7 @@ def load(file: str | Path, library: str | Path | None = None) -> Loaded:
     lib = Path(library) if library is not None else file.resolve().parent
     linker = _Linker(lib)
     linker.imports(program, source, str(file), [file.resolve()])
-    return Loaded(program, source, str(file), tuple(linker.procedures))
+    return Loaded(program, source, str(file), tuple(linker.procedures), tuple(linker.origins))
 
 
 class _Linker:
@@ -77,6 +80,7 @@ class _Linker:
     def __init__(self, lib: Path):
         self.lib = lib
         self.procedures: list[A.ProcDef] = []
+        self.origins: list[tuple[str, str]] = []
         self.defined: dict[str, Path] = {}  # procedure name -> the library file defining it
         self.done: set[Path] = set()
 
@@ -103,6 +107,7 @@ class _Linker:
                                             "a procedure may be defined in one library file only"))
                 self.defined[proc.name] = target
                 self.procedures.append(proc)
+                self.origins.append((str(target), sub_source))
 
     def target(self, imp: A.Import, source: str, file: str, chain: list[Path]) -> Path:
         """The library file ``imp`` names, or a positioned error saying why there is none."""

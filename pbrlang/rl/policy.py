@@ -62,7 +62,8 @@ class ProgramPolicy:
 
         loaded = load(path, library)
         domain = (env.unwrapped if hasattr(env, "unwrapped") else env).domain
-        check(loaded.program, domain.signature, imported=loaded.imported, file=loaded.file, source=loaded.source)
+        check(loaded.program, domain.signature, imported=loaded.imported, origins=loaded.origins,
+              file=loaded.file, source=loaded.source)
         return cls(loaded.linked(), env, budget)
 
     def reset(self) -> None:

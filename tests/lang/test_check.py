@@ -86,3 +86,25 @@ def test_import_name_too_long(tmp_path):
     (tmp_path / "main.pbr").write_text('import "' + "a" * 5000 + '";\nmove();\n')
     file, line, col, msg = load_error(tmp_path / "main.pbr")
     assert (line, col) == (1, 1) and "File name too long" in msg and len(msg) < 200
+
+
+def test_library_procedures_are_checked_against_the_domain_where_they_are_written(tmp_path):
+    """A library is written for a domain: an unknown skill, object or type in one of its
+    procedures is an error at its own line in the library file, as the program's are."""
+    from pbrlang.domains.base import make
+
+    lib = library(tmp_path, {"a": "def f(o: thing) {\n  move();\n}\ndef g() {\n  flyAway();\n  put(key);\n}\n",
+                             "main": 'import "a";\ng();\nfly();\n'})
+    loaded = load(lib / "main.pbr")
+    with pytest.raises(PbrError) as e:
+        check(loaded.program, make("karel-maze").signature, imported=loaded.imported, origins=loaded.origins,
+              file=loaded.file, source=loaded.source)
+    found = [(d.file, d.line, d.column, d.message.split(" '")[0]) for d in e.value.diagnostics]
+    assert found == [
+        (str(lib / "a.pbr"), 1, 7, "unknown type"),
+        (str(lib / "a.pbr"), 5, 3, "unknown skill or procedure"),
+        (str(lib / "a.pbr"), 6, 3, "unknown object"),
+        (str(lib / "main.pbr"), 3, 1, "unknown skill or procedure"),
+    ], found
+    # without a domain, a library's names are not the program's business
+    check(loaded.program, imported=loaded.imported, origins=loaded.origins, file=loaded.file, source=loaded.source)
