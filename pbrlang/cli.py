@@ -565,7 +565,7 @@ def _synth_report(a: argparse.Namespace, s, out_dir: Path, stops) -> int:
             f"[bold]{r['status']}[/bold]: train reward {r['train_reward']:.4f} ({solved}), {driver.eval_text(r)}"
             + (f", success {r['eval_success_rate']:.1%}" if r["evaluated"] else "")
             + f"; {r['candidates']:,} candidates, {r['simulator_steps']:,} steps, {r['wall_time_s']:.2f} s"
-            + driver.attempts_text(r)
+            + driver.attempts_text(r) + driver.rounds_text(r)
         )
         if r.get("sketch_found"):
             out.print(f"{r['method_label']}: sketch {r['sketch_found']} after {r['mcts_iterations']:,} MCTS iterations"
@@ -659,6 +659,12 @@ class _SynthView:
         self.interval = _progress_interval()
 
     def search(self, search) -> None:
+        if self.bar is not None:  # the program missed the evaluation: the search starts again
+            self.bar.close()
+            self.bar = None
+            self.stops.evaluating = False
+            err.print("overfit: the program passed its training seeds, not the evaluation; "
+                      "searching again with more validation worlds", markup=False)
         if self.show is not None:
             self.show(search)
 

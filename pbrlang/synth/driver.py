@@ -28,6 +28,7 @@ from pbrlang.parallel import PoolAttempts, PoolLeaves, WorkerLost, evaluator
 from pbrlang.synth.complete import PBRProg, ProgResult, SearchConfig, SearchStats
 from pbrlang.synth.enum import EnumR, EnumS
 from pbrlang.synth.enum_sketches import EnumSketches
+from pbrlang.synth.heldout import eval_target, held_out_status, next_validation
 from pbrlang.synth.leaves import SerialLeaves
 from pbrlang.synth.library import Library, load_library
 from pbrlang.synth.loop import SearchLoop, Status
@@ -369,14 +370,11 @@ class AttemptsView:
 def _outcome(done: list[tuple[ProgResult, dict]], seed: int) -> tuple[ProgResult, dict]:
     """The result of attempts 0.. in order (``done``): the solved one's, else the best
     training reward's, with the counts of all of them."""
-    total = SearchStats()
+    total = _total([result.stats for result, _ in done])
     attempts: list[dict] = []
     best: tuple[ProgResult, dict] | None = None
     for k, (result, extra) in enumerate(done):
         st = result.stats
-        for f in dataclasses.fields(total):
-            merge = max if f.name == "queue_max" else operator.add
-            setattr(total, f.name, merge(getattr(total, f.name), getattr(st, f.name)))
         attempts.append({"seed": seed + RESTART_STRIDE * k, "status": str(result.status), "candidates": st.candidates,
                          "search_time_s": round(st.elapsed, 4), "train_reward": result.train_reward})
         if best is None or result.status == Status.SOLVED or result.train_reward > best[0].train_reward:
@@ -413,39 +411,43 @@ def synthesize(
 ) -> Synthesis:
     """Run ``method`` (default: PBR_Prog on a given sketch, else full PBR), then evaluate.
 
+    A program that passes its training seeds but not the evaluation is ``overfit``; while
+    budget and ``validation_rounds`` are left the search then starts again with more
+    validation worlds (:mod:`~pbrlang.synth.heldout`).  The record is the round that
+    solved, else the overfit round with the best evaluation reward, else the last; its
+    counts and times are those of all rounds.
+
     ``eval_progress(n)`` is told of the seeds evaluated (0 before the first, and now
     and then while a pool works); it may raise :class:`EvaluationSkipped` to skip the
     evaluation: the record then says ``"evaluated": false``.  A search that found no
     program gives ``skip;``, so what is written always parses."""
     start = time.perf_counter()
     method = method or default_method(sketch)
-    result, extra = run_attempts(task, domain, sketch, seed, method, workers, progress, should_stop)
-    final = Program(finalize(result.program.body), result.program.next_hole)
-    if not final.body:
-        if result.status == Status.SOLVED:
-            raise PbrError(Diagnostic(
-                f"the task is solved before any action (threshold {task.threshold:g} on every training "
-                "seed): there is nothing to synthesize; raise the threshold", task.path or "<task>"))
-        final = Program((Skip(),), final.next_hole)
+    rounds: list[Round] = []
+    round_task = task
+    while True:
+        result, extra = run_attempts(round_task, domain, sketch, seed, method, workers, progress, should_stop)
+        rounds.append(_evaluate(task, domain, result, extra, round_task.validation_seeds, workers, eval_progress))
+        spent_time = time.perf_counter() - start
+        spent = sum(r.result.stats.candidates for r in rounds)
+        if (rounds[-1].status != Status.OVERFIT or len(rounds) > task.validation_rounds
+                or spent_time >= task.time_budget_s or spent >= task.max_candidates
+                or (should_stop is not None and should_stop())):
+            break
+        round_task = dataclasses.replace(task, validation_seeds=next_validation(round_task.validation_seeds),
+                                         time_budget_s=task.time_budget_s - spent_time,
+                                         max_candidates=task.max_candidates - spent)
+    kept = max(rounds, key=Round.rank)
+    stats = _total([r.result.stats for r in rounds])
+    result = dataclasses.replace(kept.result, status=kept.status, stats=stats)
+    ev = kept.ev
     sig = domain.signature
-    plain_ast = to_ast(final, sig, annotations=False)
-    lib = prepare(task, domain)
-    runnable = plain_ast
-    if lib is not None:  # the program imports the library procedures it calls
-        used = {s.name for s in A.walk(plain_ast.body) if isinstance(s, A.Call)}
-        plain_ast = dataclasses.replace(plain_ast, imports=lib.imports_for(used))
-        runnable = lib.link(plain_ast)
-    try:
-        if eval_progress is not None:
-            eval_progress(0)
-        ev = evaluator(workers).evaluate(
-            runnable, domain, range(task.eval_seeds), episode_budget(task), progress=eval_progress
-        )
-    except EvaluationSkipped:
-        ev = None
     wall = time.perf_counter() - start
-    text = print_program(plain_ast)
-    annotated = print_program(dataclasses.replace(to_ast(final, sig, annotations=True), imports=plain_ast.imports))
+    text = print_program(kept.plain_ast)
+    annotated = print_program(dataclasses.replace(to_ast(kept.final, sig, annotations=True),
+                                                  imports=kept.plain_ast.imports))
+    extra = dict(kept.extra)
+    eval_steps = sum(r.ev.total_steps for r in rounds if r.ev is not None)
     record = {
         "task": task.name,
         "task_file": task.path,
@@ -461,12 +463,13 @@ def synthesize(
         "candidates": result.stats.candidates,
         "evaluations": result.stats.evaluations,
         "pruned": result.stats.pruned,
-        "simulator_steps": result.stats.steps + (ev.total_steps if ev is not None else 0),
+        "simulator_steps": result.stats.steps + eval_steps,
         "train_seeds": extra.pop("seeds"),
-        "validation_seeds": task.validation_seeds,
+        "validation_seeds": kept.validation_seeds,
         "seeds_solved": result.seeds_solved,
         "train_reward": result.train_reward,
         "eval_seeds": task.eval_seeds,
+        "eval_target": eval_target(task),
         "evaluated": ev is not None,
         "eval_reward": ev.mean_reward if ev is not None else None,
         "eval_std": ev.std_reward if ev is not None else None,
@@ -476,9 +479,88 @@ def synthesize(
         "lambda": task.lam,
         "workers": workers,
         **extra,
+        **({"rounds": [r.summary() for r in rounds]} if len(rounds) > 1 else {}),
         "program": text,
     }
     return Synthesis(task, seed, result, text, annotated, record)
+
+
+@dataclass
+class Round:
+    """One search of :func:`synthesize` and the evaluation of its program."""
+
+    result: ProgResult
+    extra: dict
+    validation_seeds: int
+    final: Program
+    plain_ast: A.Program
+    ev: object | None
+    """The evaluation (None: skipped)."""
+    status: Status
+    """The search's status, ``overfit`` where the evaluation says so."""
+
+    def rank(self) -> tuple:
+        """Which round's program a run keeps: solved, then overfit with the best evaluation
+        reward (``max`` keeps the first of equals: ties go to the earliest round)."""
+        reward = self.ev.mean_reward if self.ev is not None else float("-inf")
+        return (self.status == Status.SOLVED, self.status == Status.OVERFIT, reward if self.status == Status.OVERFIT
+                else 0.0)
+
+    def summary(self) -> dict:
+        st = self.result.stats
+        return {"validation_seeds": self.validation_seeds, "status": str(self.status), "candidates": st.candidates,
+                "search_time_s": round(st.elapsed, 4), "train_reward": self.result.train_reward,
+                "eval_reward": self.ev.mean_reward if self.ev is not None else None}
+
+
+def _evaluate(task: Task, domain: Domain, result: ProgResult, extra: dict, validation: int, workers: int,
+              eval_progress: Callable[[int], None] | None) -> Round:
+    """The search's program, finished and linked, and its evaluation on the evaluation seeds."""
+    final = Program(finalize(result.program.body), result.program.next_hole)
+    if not final.body:
+        if result.status == Status.SOLVED:
+            raise PbrError(Diagnostic(
+                f"the task is solved before any action (threshold {task.threshold:g} on every training "
+                "seed): there is nothing to synthesize; raise the threshold", task.path or "<task>"))
+        final = Program((Skip(),), final.next_hole)
+    plain_ast = to_ast(final, domain.signature, annotations=False)
+    lib = prepare(task, domain)
+    runnable = plain_ast
+    if lib is not None:  # the program imports the library procedures it calls
+        used = {s.name for s in A.walk(plain_ast.body) if isinstance(s, A.Call)}
+        plain_ast = dataclasses.replace(plain_ast, imports=lib.imports_for(used))
+        runnable = lib.link(plain_ast)
+    try:
+        if eval_progress is not None:
+            eval_progress(0)
+        ev = evaluator(workers).evaluate(
+            runnable, domain, range(task.eval_seeds), episode_budget(task), progress=eval_progress
+        )
+    except EvaluationSkipped:
+        ev = None
+    status = held_out_status(task, result.status, ev.mean_reward if ev is not None else None)
+    return Round(result, extra, validation, final, plain_ast, ev, status)
+
+
+def _total(stats: list[SearchStats]) -> SearchStats:
+    """The sums of several searches' counts (the largest queue)."""
+    total = SearchStats()
+    for st in stats:
+        for f in dataclasses.fields(total):
+            merge = max if f.name == "queue_max" else operator.add
+            setattr(total, f.name, merge(getattr(total, f.name), getattr(st, f.name)))
+    return total
+
+
+def rounds_text(record: dict) -> str:
+    """`` after 2 validation rounds (100, 200 worlds)`` for a record whose search started
+    again with more validation worlds, else ``""``."""
+    rounds = record.get("rounds") or ()
+    if len(rounds) < 2:
+        return ""
+    n = len(rounds) - 1
+    worlds = ", ".join(str(r["validation_seeds"]) for r in rounds[1:])
+    return f"; searched again {n} time{'s' if n > 1 else ''} with more validation worlds ({worlds})"
 
 
 def eval_text(record: dict) -> str:

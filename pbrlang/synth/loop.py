@@ -29,6 +29,9 @@ class Status(StrEnum):
     """Nothing is left to search (an empty queue, every leaf search ended)."""
     INTERRUPTED = "interrupted"
     """A stop was asked for (a signal, or the caller's ``should_stop``)."""
+    OVERFIT = "overfit"
+    """The training (and validation) seeds were passed, the evaluation seeds were not:
+    set by the driver after evaluating, never by a search (see :mod:`~pbrlang.synth.heldout`)."""
 
 
 class Limits:

@@ -122,8 +122,15 @@ class Task:
     """Other domains (ids, default settings, the same signature) that each add
     ``validation_seeds`` validation worlds, checked after the task's own: a procedure that
     a later task calls in another layout is validated there too."""
+    validation_rounds: int = field(default=4, metadata=at("validation", "int", "rounds", lo=0, hi=20))
+    """How many times a search whose program passes its training and validation seeds
+    but misses ``eval_target`` on the evaluation seeds starts again, while budget is
+    left, with more validation worlds (at least 100, then twice as many each time); 0:
+    never.  Such a program's status is ``overfit`` (see :mod:`~pbrlang.synth.heldout`)."""
     eval_seeds: int = field(default=1000, metadata=at("output", "int", lo=1, hi=1_000_000))
     """Seeds 0..eval_seeds-1 on which the final program is evaluated."""
+    eval_target: float | None = field(default=None, metadata=at("output", "number", lo=0, hi=1))
+    """The mean evaluation reward that solves the task; default: ``threshold``."""
     lam: float = field(default=0.04, metadata=at("search", "number", "lambda", lo=0, hi=100))
     """lambda: the weight of structural cost in the queue priority reward - lambda * COST."""
     cost_only: bool = field(default=False, metadata=at("search", "bool"))

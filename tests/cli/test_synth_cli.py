@@ -303,3 +303,26 @@ def test_a_symlink_planted_as_the_lock_file_is_refused_and_its_target_untouched(
     r = pbr("synth", str(TASKS / "fourcorners.toml"), "--out", str(out), "--time-budget", "5")
     assert r.returncode == 2 and "lock file" in r.stderr and "Traceback" not in r.stderr
     assert target.read_text() == "keep me"
+
+
+def test_a_program_that_passes_only_its_training_seeds_is_overfit_and_exits_unsolved(tmp_path):
+    """TopOff on one training seed, run seed 4: passed within 14 candidates by a program
+    that scores 0.29 on the evaluation seeds; with no validation rounds it stays overfit."""
+    task = tmp_path / "topoff.toml"
+    task.write_text(task_toml(env="karel-topoff", sketch="while (frontIsClear()) { ??C1 } ??C2", train_seeds=1,
+                              validation_rounds=0, eval_seeds=100))
+    r = pbr("synth", task, "--seed", "4", "--out", tmp_path, "--workers", "1")
+    assert r.returncode == 3, r.stderr
+    assert "overfit: train reward 1.0000 (1/1 seeds), eval reward 0.2864 over 100 seeds" in r.stdout
+    rec = json.loads((tmp_path / "topoff.json").read_text())
+    assert rec["status"] == "overfit" and rec["train_reward"] == 1.0 and rec["eval_reward"] < 0.3
+
+
+def test_an_overfit_search_with_budget_left_searches_again_and_says_so(tmp_path):
+    task = tmp_path / "topoff.toml"
+    task.write_text(task_toml(env="karel-topoff", sketch="while (frontIsClear()) { ??C1 } ??C2", train_seeds=1,
+                              eval_seeds=100))
+    r = pbr("synth", task, "--seed", "4", "--out", tmp_path, "--workers", "1")
+    assert r.returncode == 0, r.stderr
+    assert "searching again with more validation worlds" in r.stderr
+    assert "solved: " in r.stdout and "searched again 1 time with more validation worlds (100)" in r.stdout
