@@ -31,7 +31,7 @@ def setup(task=NOPICK):
 
 
 def test_status_values_are_the_record_strings():
-    assert [s.value for s in Status] == ["solved", "budget", "exhausted", "interrupted"]
+    assert [s.value for s in Status] == ["solved", "budget", "exhausted", "interrupted", "overfit"]
     assert json.dumps({"status": Status.BUDGET}) == '{"status": "budget"}' and Status.SOLVED == "solved"
 
 
