@@ -37,10 +37,10 @@ KEEP = ("status", "candidates", "search_time_s", "wall_time_s", "train_reward", 
         "validation_seeds", "rounds", "attempts", "sketch_found", "program")
 
 
-def synth(task: str, seed: int, budget: float, extra: list[str]) -> dict:
+def synth(task: str, seed: int, budget: float, extra: list[str], tasks: Path) -> dict:
     """One ``pbrlang synth`` run in a fresh process; its record and exit status."""
     with tempfile.TemporaryDirectory() as out:
-        cmd = [sys.executable, "-m", "pbrlang", "synth", str(ROOT / "tasks" / "karel" / f"{task}.toml"),
+        cmd = [sys.executable, "-m", "pbrlang", "synth", str(tasks / f"{task}.toml"),
                "--no-sketch", "--seed", str(seed), "--workers", "1", "--time-budget", f"{budget:g}",
                "--out", out, "--json", *extra]
         p = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
@@ -62,6 +62,12 @@ def large_reward(task: str, program: str) -> tuple[float | None, int]:
 
     ev = evaluator(1).evaluate(parse(program), make(f"karel-{task}", size=100), range(n), Budget())
     return ev.mean_reward, n
+
+
+def _shown(path: Path) -> str:
+    """A path as the page shows it: relative to the repository where it is inside it."""
+    path = path.resolve()
+    return str(path.relative_to(ROOT)) if path.is_relative_to(ROOT) else str(path)
 
 
 def nearest_rank(values: list[float], p: float) -> float:
@@ -99,14 +105,16 @@ def _num(x: float, fmt: str) -> str:
 
 def render(data: dict) -> str:
     """The Markdown page: the table first, then how it was made."""
-    head = ["task", "median candidates", "p90 candidates", "p90 / median", "median time (s)", "p90 time (s)",
+    m = data["meta"]
+    head = ["task", "budget (s)", "median candidates", "p90 candidates", "p90 / median", "median time (s)", "p90 time (s)",
             "unsolved", "searched again", "min eval reward", "min 100×100 reward", "target met"]
     lines = ["| " + " | ".join(head) + " |", "|---|" + "---:|" * (len(head) - 1)]
     for task, runs in data["runs"].items():
         s = summary(list(runs.values()))
         ratio = s["p90_candidates"] / s["median_candidates"] if s["median_candidates"] not in (0, math.inf) else math.inf
         large = "-" if s["min_large_reward"] is None else f"{s['min_large_reward']:.3f}"
-        lines.append(f"| {task} | {_num(s['median_candidates'], ',.0f')} | {_num(s['p90_candidates'], ',.0f')} | "
+        budgets = "/".join(sorted({f"{r.get('budget_s', m['budget']):g}" for r in runs.values()}))
+        lines.append(f"| {task} | {budgets} | {_num(s['median_candidates'], ',.0f')} | {_num(s['p90_candidates'], ',.0f')} | "
                      f"{_num(ratio, '.1f')} | {_num(s['median_time_s'], '.2f')} | {_num(s['p90_time_s'], '.2f')} | "
                      f"{s['unsolved']}/{s['runs']} | {s['searched_again']} | {s['min_eval_reward']:.3f} | {large} | "
                      f"{'yes' if meets_target(s) else 'no'} |")
@@ -118,7 +126,6 @@ def render(data: dict) -> str:
                  + (f" ({len(r['rounds'])} rounds)" if len(r.get("rounds") or ()) > 1 else "")
                  for seed, r in sorted(runs.items(), key=lambda kv: int(kv[0]))]
         lines.append(f"- {task}: " + "; ".join(cells))
-    m = data["meta"]
     return "\n".join([
         "# Karel: candidates-to-solve over run seeds",
         "",
@@ -127,8 +134,8 @@ def render(data: dict) -> str:
         "",
         *lines,
         "",
-        f"Full PBR (`pbrlang synth tasks/karel/TASK.toml --no-sketch --seed S --workers 1 --time-budget "
-        f"{m['budget']:g}`) at run seeds {m['seeds'][0]}..{m['seeds'][-1]}. Median and 90th percentile: nearest "
+        f"Full PBR (`pbrlang synth {m.get('tasks', 'tasks/karel')}/TASK.toml --no-sketch --seed S --workers 1 --time-budget "
+        "B`, B the budget column) at run seeds {m['seeds'][0]}..{m['seeds'][-1]}. Median and 90th percentile: nearest "
         "rank over the run seeds, an unsolved run counted above every solved one. Solved: the program reaches the "
         "task's target on the evaluation seeds 0..999; a run whose first program passed only its training "
         "seeds and searched again with more validation worlds counts all its candidates (searched again). "
@@ -151,6 +158,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--page", type=Path, help="also write the Markdown page here")
     ap.add_argument("--from", dest="source", type=Path, help="only render the page from this results file")
     ap.add_argument("--synth-arg", action="append", default=[], help="extra `pbrlang synth` argument (repeatable)")
+    ap.add_argument("--task-dir", type=Path, default=ROOT / "tasks" / "karel", help="where TASK.toml are (a variant)")
     a = ap.parse_args(argv)
     if a.source is not None:
         data = json.loads(a.source.read_text())
@@ -160,7 +168,7 @@ def main(argv: list[str] | None = None) -> int:
         path.parent.mkdir(parents=True, exist_ok=True)
         data = json.loads(path.read_text()) if path.exists() else {"runs": {}}
         data["meta"] = {
-            "json": str(path.resolve().relative_to(ROOT)), "budget": a.budget, "seeds": list(range(a.seeds)),
+            "json": str(path.resolve().relative_to(ROOT)), "tasks": _shown(a.task_dir), "budget": a.budget, "seeds": list(range(a.seeds)),
             "date": date, "machine": f"{platform.node()} ({platform.machine()}, CPython {platform.python_version()}, "
                                      f"{os.cpu_count()} cores, workers 1)",
             "command": "python benchmarks/seed_distribution.py " + " ".join(argv if argv is not None else sys.argv[1:]),
@@ -170,8 +178,9 @@ def main(argv: list[str] | None = None) -> int:
             for seed in range(a.seeds):
                 if str(seed) in runs:
                     continue
-                r = synth(task, seed, a.budget, a.synth_arg)
+                r = synth(task, seed, a.budget, a.synth_arg, a.task_dir.resolve())
                 r["large_reward"], r["large_seeds"] = large_reward(task, r["program"])
+                r["budget_s"] = a.budget
                 runs[str(seed)] = r
                 print(f"{task:13s} seed {seed}: {r['status']:8s} {r['candidates']:>9,} candidates "
                       f"{r['search_time_s']:8.2f} s eval {r['eval_reward']:.3f}"
