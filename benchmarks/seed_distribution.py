@@ -135,7 +135,7 @@ def render(data: dict) -> str:
         *lines,
         "",
         f"Full PBR (`pbrlang synth {m.get('tasks', 'tasks/karel')}/TASK.toml --no-sketch --seed S --workers 1 --time-budget "
-        "B`, B the budget column) at run seeds {m['seeds'][0]}..{m['seeds'][-1]}. Median and 90th percentile: nearest "
+        f"B`, B the budget column) at run seeds {m['seeds'][0]}..{m['seeds'][-1]}. Median and 90th percentile: nearest "
         "rank over the run seeds, an unsolved run counted above every solved one. Solved: the program reaches the "
         "task's target on the evaluation seeds 0..999; a run whose first program passed only its training "
         "seeds and searched again with more validation worlds counts all its candidates (searched again). "

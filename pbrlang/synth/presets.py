@@ -22,8 +22,11 @@ _KAREL = {
     "actions": ["move", "turnLeft", "turnRight", "pickUp(marker)", "put(marker)", "return"],
     "predicates": ["frontIsClear", "leftIsClear", "rightIsClear", "present(marker)"],
     "search": {"time_budget_s": 300},
+    "validation": {"seeds": 100},
 }
-"""The LEAPS/HPRL Karel tasks as the paper's Table 6 runs them: the whole DSL."""
+"""The LEAPS/HPRL Karel tasks as the paper's Table 6 runs them: the whole DSL; with 100
+validation worlds, so a program that passes only its 5 training seeds meets a
+counterexample in its own search rather than in a second one after the evaluation."""
 
 _MINIGRID = {
     "search": {"time_budget_s": 300, "noop_keeps_merges": False},
