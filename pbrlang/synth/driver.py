@@ -414,8 +414,8 @@ def synthesize(
     A program that passes its training seeds but not the evaluation is ``overfit``; while
     budget and ``validation_rounds`` are left the search then starts again with more
     validation worlds (:mod:`~pbrlang.synth.heldout`).  The record is the round that
-    solved, else the overfit round with the best evaluation reward, else the last; its
-    counts and times are those of all rounds.
+    solved, else the overfit round with the best evaluation reward (a later round that
+    ends unsolved does not replace it); its counts and times are those of all rounds.
 
     ``eval_progress(n)`` is told of the seeds evaluated (0 before the first, and now
     and then while a pool works); it may raise :class:`EvaluationSkipped` to skip the
@@ -502,9 +502,8 @@ class Round:
     def rank(self) -> tuple:
         """Which round's program a run keeps: solved, then overfit with the best evaluation
         reward (``max`` keeps the first of equals: ties go to the earliest round)."""
-        reward = self.ev.mean_reward if self.ev is not None else float("-inf")
-        return (self.status == Status.SOLVED, self.status == Status.OVERFIT, reward if self.status == Status.OVERFIT
-                else 0.0)
+        overfit = self.status == Status.OVERFIT  # (so it was evaluated)
+        return self.status == Status.SOLVED, overfit, self.ev.mean_reward if overfit else 0.0
 
     def summary(self) -> dict:
         st = self.result.stats

@@ -1,5 +1,5 @@
-"""The Karel task files' settings against the training-seed draw (docs/benchmarks/seed-robustness.md):
-full PBR at run seeds whose first draw stalls or overfits."""
+"""The Karel task files' settings against the training-seed draw (docs/synthesis.md, "Robustness to
+the draw of training seeds"): full PBR at run seeds whose first draw stalls or overfits."""
 
 import dataclasses
 from pathlib import Path
