@@ -142,7 +142,7 @@ def render(sources: list[dict], where: Path = ROOT / "results" / "seed-robustnes
         link = os.path.relpath(ROOT / m["json"], where)
         runs = "; ".join(f"`{c}`" for c in m.get("commands") or [m["command"]])
         how.append(f"- {label(data)}: {runs} → [`{m['json']}`]({link}); task files "
-                   f"`{m.get('tasks', 'tasks/karel')}`; {m['machine']}; {m['date']}.")
+                   f"`{m.get('tasks', 'tasks/karel')}`; {m['machine']}; {m['date']}." + (f" {m['note']}" if m.get("note") else ""))
     return "\n".join([
         "# Karel: candidates-to-solve over run seeds",
         "",
