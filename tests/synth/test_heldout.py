@@ -111,3 +111,9 @@ def test_full_pbr_gives_the_same_rounds_and_program_on_any_number_of_workers():
     assert untimed[0] == untimed[1] and untimed[0][0]["status"] == "overfit"
     assert one.record["status"] == two.record["status"] == "solved"
     assert one.program_text == two.program_text
+
+
+def test_a_stop_during_the_evaluation_ends_the_rounds():
+    evaluated = []
+    s = run(one_seed_topoff(), eval_progress=evaluated.append, should_stop=lambda: bool(evaluated))
+    assert s.record["status"] == "overfit" and "rounds" not in s.record and s.record["evaluated"]
