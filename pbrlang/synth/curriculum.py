@@ -175,7 +175,7 @@ def run_curriculum(
             write_procedure(lifted, cur.library, header=f"{task.name}: lifted from the program PBR synthesized "
                             f"({driver.eval_text(r)})\ncall: {call}", imports=imports)
         log(f"{head}: {r['status']}, {driver.eval_text(r)} in {r['search_time_s']:.1f} s"
-            + driver.attempts_text(r)
+            + driver.attempts_text(r) + driver.rounds_text(r)
             + (f"; library gets {call}" if call else "; not added to the library")
             + f"; wrote {prog_path}" + (f" (run it with --lib {cur.library})" if imports else ""))
         results.append(StepResult(task.name, r["status"], call, r["eval_reward"], r))
