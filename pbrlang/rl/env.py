@@ -9,7 +9,8 @@ the very tasks, seeds and rewards that programs are synthesized for.
   every ground skill of the domain's signature; one ``step`` is one skill call;
 * observations, by ``observation=``: ``"abs"`` (the default, every domain) -- α(σ), the
   truth values of the task's ground predicates, as ``MultiBinary(k)``; ``"raw"`` -- the
-  domain's own state tensor (:meth:`Domain.observation`) as a uint8 ``Box``;
+  domain's own state tensor (:meth:`Domain.observation`) as a uint8 ``Box``; an
+  observation may be a shared read-only array (:mod:`pbrlang.rl.observe`);
 * reward: the skill call's; ``terminated``: the world is done; ``truncated``: the horizon
   (the task's, else the domain's) reached first;
 * ``reset(seed=s)`` starts from ``domain.reset(s)``, the world of ``pbrlang run --seed s``;
@@ -30,6 +31,7 @@ import numpy as np
 from gymnasium import spaces
 
 from pbrlang.domains.base import Domain, make
+from pbrlang.rl.observe import AbsObserver, raw_observer
 
 OBSERVATIONS = ("abs", "raw")
 
@@ -60,50 +62,47 @@ class TaskEnv(gym.Env):
         self.action_names = [f"{n}({', '.join(a)})" if a else n for n, a in actions]
         self._skills = [(self.domain.skill(n), a) for n, a in actions]
         self.action_space = spaces.Discrete(len(actions))
-        self._alpha = self.domain.abstraction()
         ground = sig.ground_predicates()
-        self._bits = [i for i in range(len(ground)) if mask >> i & 1]
+        bits = [i for i in range(len(ground)) if mask >> i & 1]
         self.predicate_names = [f"{ground[i][0]}({', '.join(ground[i][1])})" if ground[i][1] else ground[i][0]
-                                for i in self._bits]
+                                for i in bits]
         self.world = self.domain.reset(0)
         if observation == "raw":
+            self._observer = raw_observer(self.domain, self.world)
             try:
-                shape = self._raw().shape
+                shape = self._observer.reset(self.world).shape
             except NotImplementedError as e:
                 raise NoRawObservation(f"{e}: use observation='abs'") from None
             self.observation_space = spaces.Box(0, self.domain.observation_high, shape=shape, dtype=np.uint8)
-            self._obs = self._raw
         else:
-            self.observation_space = spaces.MultiBinary(len(self._bits))
-            self._obs = self._abs
+            self._observer = AbsObserver(self.domain.abstraction(), bits)
+            self.observation_space = spaces.MultiBinary(len(bits))
+        self._observe = self._observer.__call__
+        # the domain's own is_success is a threshold on the return: inlined in step
+        plain = type(self.domain).is_success is Domain.is_success
+        self._threshold = self.domain.success_threshold - 1e-9 if plain else None
         self.seed_used = 0
         self.steps = 0
         self.total = 0.0
-
-    def _raw(self) -> np.ndarray:
-        obs = np.asarray(self.domain.observation(self.world))
-        return obs.view(np.uint8) if obs.dtype == np.bool_ else obs.astype(np.uint8, copy=False)
-
-    def _abs(self) -> np.ndarray:
-        bits = self._alpha(self.world)
-        return np.array([bits >> i & 1 for i in self._bits], dtype=np.int8)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         episode = seed if seed is not None else int(self.np_random.integers(0, 2**31 - 1))
         self.world = self.domain.reset(episode)
         self.seed_used, self.steps, self.total = episode, 0, 0.0
-        return self._obs(), self._info()
+        return self._observer.reset(self.world), self._info()
 
     def step(self, action: Any):
         f, args = self._skills[int(action)]
         world = self.world
         reward = float(f(world, *args))
-        self.steps += 1
-        self.total += reward
+        self.steps = steps = self.steps + 1
+        self.total = total = self.total + reward
         terminated = bool(world.done)
-        truncated = not terminated and self.steps >= self.horizon
-        return self._obs(), reward, terminated, truncated, self._info()
+        threshold = self._threshold
+        success = total >= threshold if threshold is not None else self.domain.is_success(world, total)
+        return (self._observe(world), reward, terminated, not terminated and steps >= self.horizon,
+                {"seed": self.seed_used, "steps": steps, "return": total, "is_success": success})
 
     def _info(self) -> dict[str, Any]:
         return {"seed": self.seed_used, "steps": self.steps, "return": self.total,

@@ -95,3 +95,37 @@ def test_a_domain_without_a_state_tensor_says_so():
         assert env.observation_space.n == len(env.domain.signature.ground_predicates())
         with pytest.raises(NoRawObservation, match="frozenlake has no raw observation"):
             TaskEnv("frozenlake", observation="raw")
+
+
+@pytest.mark.parametrize("domain_id", [d for d in DOMAINS if d.startswith("karel-")])
+def test_karel_raw_observation_kept_up_to_date_is_the_worlds(domain_id):
+    """The in-place Karel tensor (pbrlang.rl.observe) against one built from the world on
+    every step of random play; an observation the caller keeps never changes."""
+    env = TaskEnv(domain_id, observation="raw")
+    domain, rng = env.domain, random.Random(domain_id)
+    for seed in range(3):
+        obs, _ = env.reset(seed=seed)
+        kept, frozen = obs, obs.copy()
+        for _ in range(env.horizon):
+            obs, _, terminated, truncated, _ = env.step(rng.randrange(env.action_space.n))
+            assert np.array_equal(obs, np.asarray(domain.observation(env.world), dtype=np.uint8))
+            if terminated or truncated:
+                break
+        assert np.array_equal(kept, frozen)
+
+
+def test_karel_raw_observation_through_an_opening_door():
+    """DoorKey's door opens (walls change) when its program picks up the key."""
+    from pbrlang.rl.policy import ProgramPolicy
+
+    env = TaskEnv("karel-doorkey", observation="raw")
+    policy = ProgramPolicy.load(str(ROOT / "programs/karel/doorkey.pbr"), env)
+    env.reset(seed=0)
+    walls = bytes(env.world.walls)
+    policy.reset()
+    while (action := policy.act()) is not None:
+        obs, _, terminated, truncated, info = env.step(action)
+        assert np.array_equal(obs, np.asarray(env.domain.observation(env.world), dtype=np.uint8))
+        if terminated or truncated:
+            break
+    assert bytes(env.world.walls) != walls and info["return"] == 1.0
