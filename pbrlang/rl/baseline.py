@@ -166,29 +166,60 @@ def train(method: str, task: str, timesteps: int, seed: int, workers: int, time_
     return Trained(model, model.num_timesteps, seconds, watch.curve, watch.stopped, n_steps)
 
 
-def evaluate(model, env: gym.Env, seeds, progress: Callable[[int], None] | None = None) -> Evaluation:
-    """The deterministic policy on each seed, from ``env.reset(seed=s)`` to the episode's end."""
+EVAL_BATCH = 128
+"""Episodes evaluated side by side, one batched policy forward per step for all of them."""
+
+
+def evaluate(model, make: Callable[[], gym.Env], seeds, progress: Callable[[int], None] | None = None,
+             batch: int = EVAL_BATCH) -> Evaluation:
+    """The deterministic policy on each seed, from ``env.reset(seed=s)`` to the episode's end.
+
+    ``batch`` envs from ``make()`` run episodes side by side: each step is one forward of
+    the policy for all of them, and an env whose episode ends takes the next seed (a
+    recurrent policy's state restarts there, as it would for a new episode alone)."""
+    seeds = list(seeds)
     recurrent = isinstance(model, RecurrentPPO)
-    task_env: TaskEnv = env.unwrapped
-    episodes = []
-    for seed in seeds:
-        obs, _ = env.reset(seed=seed)
-        state, start = None, np.ones((1,), dtype=bool)
-        total, terminated, truncated = 0.0, False, False
-        while not (terminated or truncated):
-            if recurrent:
-                action, state = model.predict(obs, state=state, episode_start=start, deterministic=True)
-                start = np.zeros((1,), dtype=bool)
-            else:
-                action, _ = model.predict(obs, deterministic=True)
-            obs, reward, terminated, truncated, _ = env.step(int(action))
-            total += reward
-        world, domain = task_env.world, task_env.domain
-        episodes.append(EpisodeResult(
-            seed, total, task_env.steps, Status.TERMINATED if terminated else Status.HORIZON,
-            domain.is_success(world, total), extras=domain.episode_extras(world), sim_steps=task_env.steps))
-        if progress is not None:
-            progress(1)
+    envs = [make() for _ in range(min(batch, len(seeds)))]
+    episodes: list[EpisodeResult | None] = [None] * len(seeds)
+    todo = iter(range(len(seeds)))
+    slot_seed: list[int | None] = [None] * len(envs)
+    totals = [0.0] * len(envs)
+    obs = [None] * len(envs)
+    starts = np.ones((len(envs),), dtype=bool)
+
+    def start(i: int) -> None:
+        k = next(todo, None)
+        slot_seed[i] = k
+        if k is not None:
+            obs[i], _ = envs[i].reset(seed=seeds[k])
+            totals[i], starts[i] = 0.0, True
+
+    for i in range(len(envs)):
+        start(i)
+    state = None
+    while any(k is not None for k in slot_seed):
+        batch_obs = np.stack(obs)
+        if recurrent:
+            actions, state = model.predict(batch_obs, state=state, episode_start=starts, deterministic=True)
+            starts[:] = False
+        else:
+            actions, _ = model.predict(batch_obs, deterministic=True)
+        for i, env in enumerate(envs):
+            k = slot_seed[i]
+            if k is None:
+                continue  # no seeds left for this env: its row in the batch is ignored
+            obs[i], reward, terminated, truncated, _ = env.step(int(actions[i]))
+            totals[i] += reward
+            if terminated or truncated:
+                task_env: TaskEnv = env.unwrapped
+                world, domain = task_env.world, task_env.domain
+                episodes[k] = EpisodeResult(
+                    seeds[k], totals[i], task_env.steps, Status.TERMINATED if terminated else Status.HORIZON,
+                    domain.is_success(world, totals[i]), extras=domain.episode_extras(world),
+                    sim_steps=task_env.steps)
+                if progress is not None:
+                    progress(1)
+                start(i)
     return Evaluation(episodes)
 
 

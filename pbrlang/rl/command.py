@@ -68,7 +68,8 @@ def cmd_baseline(a: argparse.Namespace) -> int:
         if not interrupted and eval_seeds:
             bar = LazyProgress(eval_seeds, f"evaluating on {eval_seeds:,} seeds", enabled=not a.json)
             try:
-                ev = B.evaluate(trained.model, probe, range(eval_seeds), _every(0.2, bar.advance))
+                ev = B.evaluate(trained.model, lambda: B.make_env(a.task, method.observation, **cli_args),
+                                range(eval_seeds), _every(0.2, bar.advance))
             finally:
                 bar.close()
     record = {
@@ -143,7 +144,8 @@ def cmd_run_model(a: argparse.Namespace, seeds: range) -> int:
                          f"{env.action_space.n}")
     bar = LazyProgress(len(seeds), f"evaluating on {len(seeds):,} seeds", enabled=not a.json)
     try:
-        ev = B.evaluate(model, env, seeds, _every(0.2, bar.advance))
+        ev = B.evaluate(model, lambda: B.make_env(a.env, meta["observation"], **env_args), seeds,
+                        _every(0.2, bar.advance))
     finally:
         bar.close()
     elapsed = time.perf_counter() - bar.start

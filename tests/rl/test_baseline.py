@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 from unittest import mock
 
+import gymnasium as gym
 import numpy as np
 import pytest
 
@@ -153,3 +154,48 @@ def test_a_domain_without_raw_observation(capsys):
 
 def test_run_model_on_an_env_of_another_shape(trained, capsys):
     assert "was trained on" in _one_line_exit_2(["run", trained["model"], "--env", "karel-cleanhouse"], capsys)
+
+
+class _Traced(gym.Wrapper):
+    """Records the actions taken in each seed's episode."""
+
+    def __init__(self, env, traces: dict):
+        super().__init__(env)
+        self.traces = traces
+
+    def reset(self, *, seed=None, options=None):
+        self.trace = self.traces[seed] = []
+        return self.env.reset(seed=seed, options=options)
+
+    def step(self, action):
+        self.trace.append(int(action))
+        return self.env.step(action)
+
+
+def _one_by_one(model, env, seeds) -> None:
+    """The reference evaluation: one episode at a time, one forward per step."""
+    for seed in seeds:
+        obs, _ = env.reset(seed=seed)
+        state, start, done = None, np.ones((1,), dtype=bool), False
+        while not done:
+            action, state = model.predict(obs, state=state, episode_start=start, deterministic=True)
+            start = np.zeros((1,), dtype=bool)
+            obs, _, terminated, truncated, _ = env.step(int(action))
+            done = terminated or truncated
+
+
+@pytest.mark.parametrize("method", ["ppo", "ppo-abs"])
+def test_batched_evaluation_is_the_one_by_one_evaluation(method, maze_task):
+    t = B.train(method, str(maze_task), 64, 1, 1, None, lambda: False, lambda n, m: None)
+    torch = pytest.importorskip("torch")
+    torch.manual_seed(0)
+    with torch.no_grad():  # large weights: every action depends on the observation and the memory
+        for p in t.model.policy.parameters():
+            p.normal_(0.0, 1.0)
+    observation = B.METHODS[method].observation
+    seeds = range(20, 27)
+    batched, alone = {}, {}
+    ev = B.evaluate(t.model, lambda: _Traced(B.make_env(str(maze_task), observation), batched), seeds, batch=3)
+    _one_by_one(t.model, _Traced(B.make_env(str(maze_task), observation), alone), seeds)
+    assert batched == alone and [e.seed for e in ev.episodes] == list(seeds)
+    assert len({tuple(a) for a in alone.values()}) > 1  # the episodes differ: the test can tell
