@@ -807,14 +807,20 @@ def cmd_bench(a: argparse.Namespace) -> int:
         raise UsageError("--trials and --eval-seeds must be at least 1, and --budget positive")
     if a.recorded:
         given = [f"--{k.replace('_', '-')}" for k in ("tables", "methods", "tasks", "curriculum", "only_trials",
-                                                      "parts", "eval_seeds", "budget", "workers")
+                                                      "parts", "eval_seeds", "budget", "workers", "timesteps")
                  if getattr(a, k) is not None]
         if given:
             raise UsageError(f"--from makes the page from recorded results alone; {', '.join(given)} "
                              "would change nothing (only --page and --out go with it)")
         return _bench_page(a)
-    workers = a.workers if a.workers else default_workers()
     log = lambda line: err.print(line, markup=False)  # noqa: E731
+    from pbrlang.rl.command import bench_baselines, wants_baselines
+
+    if a.suite == "baselines" or wants_baselines(a):
+        return bench_baselines(a, listed, log)
+    if a.timesteps is not None:
+        raise UsageError("--timesteps goes with --methods drl,drl-abs (the deep-RL baselines)")
+    workers = a.workers if a.workers else default_workers()
     if a.suite == "minigrid":
         return _bench_minigrid(a, listed, workers, log)
     if a.curriculum is not None or a.only_trials is not None or a.parts is not None:
@@ -843,11 +849,15 @@ def _bench_page(a: argparse.Namespace) -> int:
     """``--from``: the page made again from recorded results; nothing runs."""
     from pbrlang import bench, bench_interpreter, bench_minigrid
 
+    from pbrlang import bench_baselines
+
     make_page = {"karel": bench.page_from, "minigrid": bench_minigrid.page_from,
-                 "interpreter": bench_interpreter.page_from}[a.suite]
+                 "interpreter": bench_interpreter.page_from, "baselines": bench_baselines.page_from}[a.suite]
     page = Path(a.page or Path(a.out) / f"{a.suite}.md")
     try:
         text = make_page([Path(p) for p in a.recorded], page.parent)
+        if a.suite == "baselines":
+            bench_baselines.pictures_from([Path(p) for p in a.recorded], page.parent)
     except ValueError as e:
         raise UsageError(str(e)) from None
     write_atomic(page, text)
@@ -1019,9 +1029,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     b = sub.add_parser("bench", help="regenerate the paper's tables (Karel: 1, 2, 4, 5, 6, 7; MiniGrid: Fig. 21, "
                        "Table 8) or the interpreter's speed, and their page")
-    b.add_argument("suite", choices=["karel", "minigrid", "interpreter"], help="benchmark suite")
+    b.add_argument("suite", choices=["karel", "minigrid", "interpreter", "baselines"],
+                   help="benchmark suite (baselines: the deep-RL page from --from results)")
     b.add_argument("--tables", metavar="T,..", help="karel: tables to make (default all: 1,2,4,5,6,7)")
-    b.add_argument("--methods", metavar="M,..", help="karel: only these methods (pbr, prog, enums, enumr, sket+enumr, enums+prog)")
+    b.add_argument("--methods", metavar="M,..", help="karel: only these methods (pbr, prog, enums, enumr, sket+enumr, "
+                   "enums+prog); karel, minigrid: drl, drl-abs train the deep-RL baselines (needs the rl extra)")
+    b.add_argument("--timesteps", type=int, metavar="N", help="drl, drl-abs: timesteps per training run (default 500000)")
     b.add_argument("--tasks", metavar="T,..", help="karel, interpreter: only these tasks (default: the 6 LEAPS tasks and doorkey); "
                    "minigrid: the tasks also run without the curriculum (default: the six of Fig. 20)")
     b.add_argument("--curriculum", metavar="FILE", help="minigrid: the curriculum (default tasks/minigrid/curriculum.toml)")

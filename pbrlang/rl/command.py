@@ -202,3 +202,43 @@ class _TrainingView:
     def close(self) -> None:
         if self._progress is not None:
             self._progress.stop()
+
+
+def wants_baselines(a: argparse.Namespace) -> bool:
+    """Whether ``pbrlang bench karel|minigrid --methods`` names a deep-RL baseline."""
+    from pbrlang.bench_baselines import METHODS
+
+    return a.suite in ("karel", "minigrid") and a.methods is not None and any(
+        m.strip() in METHODS for m in a.methods.split(","))
+
+
+def bench_baselines(a: argparse.Namespace, listed, log) -> int:
+    """``pbrlang bench karel|minigrid --methods drl,drl-abs``: train, evaluate, write the page."""
+    from pbrlang import bench_baselines as BB
+
+    if a.suite == "baselines":
+        raise UsageError("pbrlang bench baselines makes the page from recorded results (--from); train with "
+                         "pbrlang bench karel|minigrid --methods drl,drl-abs")
+    given = [f"--{k.replace('_', '-')}" for k in ("tables", "budget", "curriculum", "only_trials", "parts")
+             if getattr(a, k) is not None]
+    if given:
+        raise UsageError(f"{', '.join(given)} go with the synthesis methods, not drl or drl-abs")
+    methods = listed(a.methods, tuple(BB.METHODS), "method (drl and drl-abs run apart from synthesis)")
+    tasks, eval_default = BB.SUITES[a.suite]
+    for flag, value in (("--timesteps", a.timesteps), ("--eval-seeds", a.eval_seeds)):
+        if value is not None and value < 1:
+            raise UsageError(f"{flag} must be at least 1, got {value}")
+    _require("pbrlang bench --methods drl,drl-abs")
+    settings = BB.BaselineBench(
+        suite=a.suite, tasks=listed(a.tasks, tasks, "task") or tasks, methods=methods, trials=a.trials,
+        timesteps=a.timesteps or BB.FAIR_TIMESTEPS, eval_seeds=a.eval_seeds or eval_default, workers=a.workers or 1,
+        out=Path(a.out), page=Path(a.page) if a.page else None)
+    try:
+        BB.bench_baselines(settings, log=log)
+    except BB.RunFailed as e:
+        err.print(str(e), markup=False)
+        return e.returncode if e.returncode >= 128 else 1
+    page = settings.page or settings.out / "baselines.md"
+    out.print(page.read_text(), markup=False, end="")
+    err.print(f"wrote {page} and {settings.out / f'baselines-{a.suite}.json'}", markup=False)
+    return EXIT_OK
