@@ -179,8 +179,8 @@ def _reward(runs: list[dict]) -> str:
     if not xs:
         return "-"
     if len(xs) == 1:
-        return f"{xs[0]:.2f}"
-    return f"{statistics.fmean(xs):.2f} ({statistics.pstdev(xs):.2f})"
+        return f"{xs[0]:.2f} (1 run)"
+    return f"{statistics.fmean(xs):.2f} ({statistics.pstdev(xs):.2f}; {len(xs)} runs)"
 
 
 def _budget(runs: list[dict]) -> str:
@@ -261,7 +261,7 @@ def render(sources: list[Source], page_dir: Path) -> str:
     lines += [
         "",
         "Reward: the deterministic policy's mean reward over the evaluation seeds (PBR's: Karel 0..999, MiniGrid "
-        "0..4999), mean (std) over training seeds 0..K-1. Timesteps · train time · rate: per training run, mean over "
+        "0..4999), mean (std) over the runs (training seeds 0..K-1). Timesteps · train time · rate: per training run, mean over "
         "the seeds, on this 2-core machine. Paper: Table 1; DoorKey's 0.5 and MiniGrid's \"close to zero\" (MultiRoom, "
         "LockedRoom) are the paper's words (§5.1, §5.2), Fig. 21 has no DRL numbers. PBR: its mean reward on the same "
         "seeds, from the recorded PBR results. The methods: [baselines](" + link(str(ROOT / "docs" / "baselines.md"),

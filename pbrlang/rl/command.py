@@ -224,13 +224,14 @@ def bench_baselines(a: argparse.Namespace, listed, log) -> int:
     if given:
         raise UsageError(f"{', '.join(given)} go with the synthesis methods, not drl or drl-abs")
     methods = listed(a.methods, tuple(BB.METHODS), "method (drl and drl-abs run apart from synthesis)")
-    tasks, eval_default = BB.SUITES[a.suite]
+    suite_tasks, eval_default = BB.SUITES[a.suite]
+    tasks = listed(a.tasks, suite_tasks, "task") or suite_tasks
     for flag, value in (("--timesteps", a.timesteps), ("--eval-seeds", a.eval_seeds)):
         if value is not None and value < 1:
             raise UsageError(f"{flag} must be at least 1, got {value}")
     _require("pbrlang bench --methods drl,drl-abs")
     settings = BB.BaselineBench(
-        suite=a.suite, tasks=listed(a.tasks, tasks, "task") or tasks, methods=methods, trials=a.trials,
+        suite=a.suite, tasks=tasks, methods=methods, trials=a.trials,
         timesteps=a.timesteps or BB.FAIR_TIMESTEPS, eval_seeds=a.eval_seeds or eval_default, workers=a.workers or 1,
         out=Path(a.out), page=Path(a.page) if a.page else None)
     try:

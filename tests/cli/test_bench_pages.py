@@ -8,12 +8,13 @@ from pathlib import Path
 
 import pytest
 
-from pbrlang import bench, bench_interpreter, bench_minigrid
+from pbrlang import bench, bench_baselines, bench_interpreter, bench_minigrid
 from tests.cli.test_cli import assert_clean_error, pbr
 
 ROOT = Path(__file__).resolve().parents[2]
 PAGES = sorted((ROOT / "docs" / "benchmarks").glob("*.md"))
-MAKE_PAGE = {"karel": bench.page_from, "minigrid": bench_minigrid.page_from, "interpreter": bench_interpreter.page_from}
+MAKE_PAGE = {"karel": bench.page_from, "minigrid": bench_minigrid.page_from, "interpreter": bench_interpreter.page_from,
+             "baselines": bench_baselines.page_from}
 
 
 def _again(page: Path) -> tuple[str, list[str]]:
@@ -85,3 +86,17 @@ def test_bench_interpreter_writes_results_and_its_page(tmp_path):
     assert again.returncode == 0, again.stderr
     assert (tmp_path / "again.md").read_text() == page
     assert_clean_error(pbr("bench", "interpreter", "--budget", "3"), "--budget go with the karel suite")
+
+
+def test_the_baselines_page_states_its_budget_and_its_pictures_are_there():
+    page = ROOT / "docs" / "benchmarks" / "baselines.md"
+    text = page.read_text()
+    timesteps = [r["timesteps_trained"] for p in _again(page)[1] for r in json.loads((ROOT / p).read_text())["runs"].values()]
+    assert timesteps and ("**Reduced budget — not the issue's fair budget.**" in text) == (min(timesteps) < 500_000)
+    for picture in re.findall(r"!\[[^]]*\]\(([^)]+\.png)\)", text):
+        assert (page.parent / picture).read_bytes()[:4] == b"\x89PNG"
+
+
+def test_bad_recorded_baselines_results(tmp_path):
+    karel = ROOT / "results" / "karel" / "pbr.json"
+    assert_clean_error(pbr("bench", "baselines", "--from", karel), "not the results of a pbrlang bench baselines run")
