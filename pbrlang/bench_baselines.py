@@ -162,9 +162,8 @@ def _runs(src: Source, method: str, task: str) -> list[dict]:
 def _cell(sources: list[Source], suite: str, method: str, task: str) -> list[dict]:
     """The runs of one cell: from the last source of ``suite`` that has them."""
     for src in reversed(sources):
-        if src[1]["settings"]["suite"] == suite and method in src[1]["settings"]["methods"]:
-            if runs := _runs(src, method, task):
-                return runs
+        if src[1]["settings"]["suite"] == suite and (runs := _runs(src, method, task)):
+            return runs
     return []
 
 
@@ -244,7 +243,7 @@ def _estimate(sources: list[Source]) -> tuple[float, str]:
 def render(sources: list[Source], page_dir: Path) -> str:
     """The result table against the paper, the budget, then how it was run."""
     rows = _rows(sources)
-    methods = [m for m in METHODS if any(m in src[1]["settings"]["methods"] for src in sources)]
+    methods = [m for m in METHODS if any(_cell(sources, suite, m, task) for suite, task in rows)]
     head = ["task"] + [c for m in methods for c in (f"{LABELS[m]} reward", f"paper {LABELS[m]}",
                                                      f"{LABELS[m]} timesteps · train time · rate")] + ["PBR"]
     lines = ["# Deep-RL baselines against the paper (Table 1, §5.1 DoorKey, §5.2)", "",

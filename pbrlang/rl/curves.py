@@ -30,11 +30,11 @@ def draw(runs: list[tuple[str, list]], path: Path, title: str) -> None:
     def at(x: float, y: float) -> tuple[float, float]:
         return (left + (x - x0) / (x1 - x0) * (right - left), bottom - (y - y0) / (y1 - y0) * (bottom - top))
 
-    g.rectangle([left, top, right, bottom], outline=(0, 0, 0))
     for y in sorted({y0, 0.0, y1}):
         _, py = at(x0, y)
         g.line([left, py, right, py], fill=(220, 220, 220))
         g.text((4, py - 6), f"{y:.2f}", fill=(0, 0, 0), font=font)
+    g.rectangle([left, top, right, bottom], outline=(0, 0, 0))
     g.text((left, bottom + 6), "0", fill=(0, 0, 0), font=font)
     g.text((right - 80, bottom + 6), f"{x1:,} timesteps", fill=(0, 0, 0), font=font)
     g.text((left, 8), f"{title}: mean training return", fill=(0, 0, 0), font=font)
