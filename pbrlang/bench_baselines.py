@@ -277,8 +277,8 @@ def render(sources: list[Source], page_dir: Path) -> str:
               f"    pbrlang bench karel --methods drl,drl-abs --trials 3 --timesteps {FAIR_TIMESTEPS}",
               f"    pbrlang bench minigrid --methods drl --trials 3 --timesteps {FAIR_TIMESTEPS}", "",
               "Table 4's DRL-PPO row (100×100: " + ", ".join(f"{t} {v}" for t, v in PAPER_LARGE.items())
-              + ") is not made: Appendix E's CNN on a 100×100×16 grid has a 512 × 32·95·95 linear layer "
-              "(148 M weights).", "",
+              + ") is not made: Appendix E's CNN on a 100×100×16 grid has a 512 × 32·96·96 linear layer "
+              "(151 M weights).", "",
               "## How it was run", ""]
     for path, data in sources:
         s = BaselineBench.from_record(data["settings"])

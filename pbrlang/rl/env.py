@@ -9,8 +9,8 @@ the very tasks, seeds and rewards that programs are synthesized for.
   every ground skill of the domain's signature; one ``step`` is one skill call;
 * observations, by ``observation=``: ``"abs"`` (the default, every domain) -- α(σ), the
   truth values of the task's ground predicates, as ``MultiBinary(k)``; ``"raw"`` -- the
-  domain's own state tensor (:meth:`Domain.observation`) as a uint8 ``Box``; an
-  observation may be a shared read-only array (:mod:`pbrlang.rl.observe`);
+  domain's own state tensor (:meth:`Domain.observation`) as a uint8 ``Box``; each a new
+  array, copied from one kept ready (:mod:`pbrlang.rl.observe`);
 * reward: the skill call's; ``terminated``: the world is done; ``truncated``: the horizon
   (the task's, else the domain's) reached first;
 * ``reset(seed=s)`` starts from ``domain.reset(s)``, the world of ``pbrlang run --seed s``;
