@@ -260,9 +260,10 @@ def render(sources: list[Source], page_dir: Path) -> str:
     lines += [
         "",
         "Reward: the deterministic policy's mean reward over the evaluation seeds (PBR's: Karel 0..999, MiniGrid "
-        "0..4999), mean (std) over the runs (training seeds 0..K-1). Timesteps · train time · rate: per training run, mean over "
-        "the seeds, on this 2-core machine while other jobs ran on it (the rate varies with them). Paper: Table 1; DoorKey's 0.5 and MiniGrid's \"close to zero\" (MultiRoom, "
-        "LockedRoom) are the paper's words (§5.1, §5.2), Fig. 21 has no DRL numbers. PBR: its mean reward on the same "
+        "0..4999), mean (std) over the runs (training seeds 0..K-1). Timesteps · train time · rate: per training "
+        "run, mean over the seeds, on this 2-core machine while other jobs ran on it (the rate varies with them). "
+        "Paper: Table 1; DoorKey's 0.5 and MiniGrid's \"close to zero\" (MultiRoom, LockedRoom) are the paper's "
+        "words (§5.1, §5.2), Fig. 21 has no DRL numbers. PBR: its mean reward on the same "
         "seeds, from the recorded PBR results (Karel DoorKey: PBR without a curriculum; with one it reaches 1.0, "
         "[Karel DoorKey by a curriculum](" + link(str(ROOT / "docs" / "benchmarks" / "karel-doorkey.md"), page_dir)
         + ")). The methods: [baselines](" + link(str(ROOT / "docs" / "baselines.md"), page_dir) + ").",

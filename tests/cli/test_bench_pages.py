@@ -91,7 +91,8 @@ def test_bench_interpreter_writes_results_and_its_page(tmp_path):
 def test_the_baselines_page_states_its_budget_and_its_pictures_are_there():
     page = ROOT / "docs" / "benchmarks" / "baselines.md"
     text = page.read_text()
-    timesteps = [r["timesteps_trained"] for p in _again(page)[1] for r in json.loads((ROOT / p).read_text())["runs"].values()]
+    runs = [r for p in _again(page)[1] for r in json.loads((ROOT / p).read_text())["runs"].values()]
+    timesteps = [r["timesteps_trained"] for r in runs]
     assert timesteps and ("**Reduced budget — not the issue's fair budget.**" in text) == (min(timesteps) < 500_000)
     for picture in re.findall(r"!\[[^]]*\]\(([^)]+\.png)\)", text):
         assert (page.parent / picture).read_bytes()[:4] == b"\x89PNG"
