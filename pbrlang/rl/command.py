@@ -68,7 +68,8 @@ def cmd_baseline(a: argparse.Namespace) -> int:
         if not interrupted and eval_seeds:
             bar = LazyProgress(eval_seeds, f"evaluating on {eval_seeds:,} seeds", enabled=not a.json)
             try:
-                ev = B.evaluate(trained.model, probe, range(eval_seeds), _every(0.2, bar.advance))
+                ev = B.evaluate(trained.model, lambda: B.make_env(a.task, method.observation, **cli_args),
+                                range(eval_seeds), _every(0.2, bar.advance))
             finally:
                 bar.close()
     record = {
@@ -143,7 +144,8 @@ def cmd_run_model(a: argparse.Namespace, seeds: range) -> int:
                          f"{env.action_space.n}")
     bar = LazyProgress(len(seeds), f"evaluating on {len(seeds):,} seeds", enabled=not a.json)
     try:
-        ev = B.evaluate(model, env, seeds, _every(0.2, bar.advance))
+        ev = B.evaluate(model, lambda: B.make_env(a.env, meta["observation"], **env_args), seeds,
+                        _every(0.2, bar.advance))
     finally:
         bar.close()
     elapsed = time.perf_counter() - bar.start
@@ -200,3 +202,44 @@ class _TrainingView:
     def close(self) -> None:
         if self._progress is not None:
             self._progress.stop()
+
+
+def wants_baselines(a: argparse.Namespace) -> bool:
+    """Whether ``pbrlang bench karel|minigrid --methods`` names a deep-RL baseline."""
+    from pbrlang.bench_baselines import METHODS
+
+    return a.suite in ("karel", "minigrid") and a.methods is not None and any(
+        m.strip() in METHODS for m in a.methods.split(","))
+
+
+def bench_baselines(a: argparse.Namespace, listed, log) -> int:
+    """``pbrlang bench karel|minigrid --methods drl,drl-abs``: train, evaluate, write the page."""
+    from pbrlang import bench_baselines as BB
+
+    if a.suite == "baselines":
+        raise UsageError("pbrlang bench baselines makes the page from recorded results (--from); train with "
+                         "pbrlang bench karel|minigrid --methods drl,drl-abs")
+    given = [f"--{k.replace('_', '-')}" for k in ("tables", "budget", "curriculum", "only_trials", "parts")
+             if getattr(a, k) is not None]
+    if given:
+        raise UsageError(f"{', '.join(given)} go with the synthesis methods, not drl or drl-abs")
+    methods = listed(a.methods, tuple(BB.METHODS), "method (drl and drl-abs run apart from synthesis)")
+    suite_tasks, eval_default = BB.SUITES[a.suite]
+    tasks = listed(a.tasks, suite_tasks, "task") or suite_tasks
+    for flag, value in (("--timesteps", a.timesteps), ("--eval-seeds", a.eval_seeds)):
+        if value is not None and value < 1:
+            raise UsageError(f"{flag} must be at least 1, got {value}")
+    _require("pbrlang bench --methods drl,drl-abs")
+    settings = BB.BaselineBench(
+        suite=a.suite, tasks=tasks, methods=methods, trials=a.trials,
+        timesteps=a.timesteps or BB.FAIR_TIMESTEPS, eval_seeds=a.eval_seeds or eval_default, workers=a.workers or 1,
+        out=Path(a.out), page=Path(a.page) if a.page else None)
+    try:
+        BB.bench_baselines(settings, log=log)
+    except BB.RunFailed as e:
+        err.print(str(e), markup=False)
+        return e.returncode if e.returncode >= 128 else 1
+    page = settings.page or settings.out / "baselines.md"
+    out.print(page.read_text(), markup=False, end="")
+    err.print(f"wrote {page} and {settings.out / f'baselines-{a.suite}.json'}", markup=False)
+    return EXIT_OK
