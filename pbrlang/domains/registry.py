@@ -104,3 +104,13 @@ for _id, _entry, _summary in (
 ):
     _group = "task" if _id in _MG_TASKS else "validation" if _id in _MG_VALIDATION else "curriculum"
     register(_id, _entry, summary=_summary, group=_group)
+
+# highway-env (the `highway` extra).  find_spec looks for the package without importing it.
+import importlib.util as _util  # noqa: E402
+
+_HW = "pbrlang.domains.highway.domain:"
+_HW_MISSING = "" if _util.find_spec("highway_env") else " [needs highway-env: pip install 'pbrlang[highway]']"
+register("highway", _HW + "highway",
+         summary="highway-env: drive fast in the right-most lane without crashing (highway-v0, 4 lanes)" + _HW_MISSING)
+register("highway-fast", _HW + "highway_fast",
+         summary="highway-env: the same on highway-fast-v0's lighter traffic (3 lanes)" + _HW_MISSING)

@@ -1,0 +1,1 @@
+"""The highway domain: highway-env driving (paper §5.3, Table 3)."""
