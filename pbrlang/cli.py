@@ -81,6 +81,8 @@ def make_domain(env_id: str, env_args: dict[str, Any]):
         raise UsageError(f"unknown env {env_id!r}{hint} (`pbrlang envs` lists them all)") from None
     except (base.BadEnvArg, TypeError) as e:
         raise UsageError(f"bad --env-arg for {env_id}: {e}") from None
+    except ModuleNotFoundError as e:  # a domain whose simulator is an optional extra
+        raise UsageError(f"env {env_id}: {e}") from None
 
 
 def load_checked(path: str, domain=None, library: str | None = None):

@@ -109,7 +109,7 @@ for _id, _entry, _summary in (
 import importlib.util as _util  # noqa: E402
 
 _HW = "pbrlang.domains.highway.domain:"
-_HW_MISSING = "" if _util.find_spec("highway_env") else " [needs highway-env: pip install 'pbrlang[highway]']"
+_HW_MISSING = "" if _util.find_spec("highway_env") else " (not installed: pip install 'highway-env>=1.12,<1.13')"
 register("highway", _HW + "highway",
          summary="highway-env: drive fast in the right-most lane without crashing (highway-v0, 4 lanes)" + _HW_MISSING)
 register("highway-fast", _HW + "highway_fast",

@@ -33,6 +33,7 @@ HIGHWAY_SIGNATURE = Signature(
         PredicateSig("rightIsClear"),
         PredicateSig("onRightmostLane"),
         PredicateSig("atTopSpeed"),
+        PredicateSig("crashed"),
     ),
     skills=(
         SkillSig("laneLeft"),
@@ -111,8 +112,14 @@ def atTopSpeed(world: HighwayWorld) -> bool:
     return at_top_speed(world.env.vehicle)
 
 
+def crashed(world: HighwayWorld) -> bool:
+    """True only in the last state of an episode that ends in a collision: ``while (not
+    crashed())`` drives for the whole horizon (the task has no goal to loop towards)."""
+    return bool(world.env.vehicle.crashed)
+
+
 PREDICATES: dict[str, Callable[[HighwayWorld], bool]] = {
-    f.__name__: f for f in (frontIsClear, leftIsClear, rightIsClear, onRightmostLane, atTopSpeed)
+    f.__name__: f for f in (frontIsClear, leftIsClear, rightIsClear, onRightmostLane, atTopSpeed, crashed)
 }
 ACTIONS = {"laneLeft": LANE_LEFT, "laneRight": LANE_RIGHT, "faster": FASTER, "slower": SLOWER, "idle": IDLE}
 SKILLS: dict[str, Callable[[HighwayWorld], float]] = {
