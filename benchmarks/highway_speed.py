@@ -113,7 +113,7 @@ def main() -> None:
     out = Path(a.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     data = {"command": "benchmarks/highway_speed.py " + " ".join(f"--{k} {v}" for k, v in vars(a).items()),
-            "python": platform.python_version(), "highway_env": _version(), "rows": rows}
+            "python": platform.python_version(), "highway_env": _version(), "settings": vars(a), "rows": rows}
     out.write_text(json.dumps(data, indent=1) + "\n")
     print(f"wrote {out}")
 

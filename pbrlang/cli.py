@@ -819,6 +819,8 @@ def cmd_bench(a: argparse.Namespace) -> int:
     log = lambda line: err.print(line, markup=False)  # noqa: E731
     if a.suite == "minigrid":
         return _bench_minigrid(a, listed, workers, log)
+    if a.suite == "highway":
+        return _bench_highway(a, workers, log)
     if a.curriculum is not None or a.only_trials is not None or a.parts is not None:
         raise UsageError("--curriculum, --only-trials and --parts go with the minigrid suite")
     if a.suite == "interpreter":
@@ -845,8 +847,10 @@ def _bench_page(a: argparse.Namespace) -> int:
     """``--from``: the page made again from recorded results; nothing runs."""
     from pbrlang import bench, bench_interpreter, bench_minigrid
 
+    from pbrlang import bench_highway
+
     make_page = {"karel": bench.page_from, "minigrid": bench_minigrid.page_from,
-                 "interpreter": bench_interpreter.page_from}[a.suite]
+                 "interpreter": bench_interpreter.page_from, "highway": bench_highway.page_from}[a.suite]
     page = Path(a.page or Path(a.out) / f"{a.suite}.md")
     try:
         text = make_page([Path(p) for p in a.recorded], page.parent)
@@ -870,6 +874,22 @@ def _bench_interpreter(a: argparse.Namespace, listed) -> int:
                         log=lambda line: err.print(line, markup=False))
     out.print(page.read_text(), markup=False, end="")
     err.print(f"wrote {page} and {out_dir / 'interpreter.json'}", markup=False)
+    return EXIT_OK
+
+
+def _bench_highway(a: argparse.Namespace, workers: int, log) -> int:
+    from pbrlang import bench_highway as H
+
+    given = [f"--{k.replace('_', '-')}" for k in ("tables", "methods", "tasks", "curriculum", "only_trials", "parts")
+             if getattr(a, k) is not None]
+    if given:
+        raise UsageError(f"{', '.join(given)} do not go with the highway suite")
+    settings = H.HighwayBench(trials=a.trials, eval_seeds=a.eval_seeds or 1000, budget=a.budget, workers=workers,
+                              out=Path(a.out), page=Path(a.page) if a.page else None)
+    H.bench_highway(settings, log=log)
+    page = settings.page or settings.out / "highway.md"
+    out.print(page.read_text(), markup=False, end="")
+    err.print(f"wrote {page} and {settings.out / 'highway.json'}", markup=False)
     return EXIT_OK
 
 
@@ -1021,7 +1041,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     b = sub.add_parser("bench", help="regenerate the paper's tables (Karel: 1, 2, 4, 5, 6, 7; MiniGrid: Fig. 21, "
                        "Table 8) or the interpreter's speed, and their page")
-    b.add_argument("suite", choices=["karel", "minigrid", "interpreter"], help="benchmark suite")
+    b.add_argument("suite", choices=["karel", "minigrid", "interpreter", "highway"], help="benchmark suite")
     b.add_argument("--tables", metavar="T,..", help="karel: tables to make (default all: 1,2,4,5,6,7)")
     b.add_argument("--methods", metavar="M,..", help="karel: only these methods (pbr, prog, enums, enumr, sket+enumr, enums+prog)")
     b.add_argument("--tasks", metavar="T,..", help="karel, interpreter: only these tasks (default: the 6 LEAPS tasks and doorkey); "

@@ -1,0 +1,168 @@
+"""``pbrlang bench highway``: Table 3's Highway column (paper §5.3) and the domain's speed.
+
+Each trial synthesizes a program from ``tasks/highway/highway.toml`` with run seed
+``trial`` (its own training seeds, from 1,000,000 up) and evaluates it on seeds
+0..E-1 (E = 1000), disjoint from every training seed.  The task's reward is the
+domain's scaled by ``step_reward`` (so that the synthesizer's threshold, at most 1, is a
+share of the horizon); the page reports the accumulated reward, reward / step_reward,
+which is what the same runs earn at 1 a step.  ``<out>/highway.json`` is written after
+every trial (a stopped bench resumes); ``--from`` makes the page again from it and,
+given too, the speed results of ``benchmarks/highway_speed.py``.
+"""
+
+from __future__ import annotations
+
+import statistics
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+from pbrlang.bench import ROOT, _isolated, _load, link, malformed, recorded, save
+from pbrlang.fileio import write_atomic
+
+TASK = ROOT / "tasks" / "highway" / "highway.toml"
+PAPER = {"PBR": 19, "DRL": -0.02, "DRL-abs": 6.98}  # Table 3, Highway (accumulated reward)
+TARGET = 19.0
+KEEP = ("status", "search_time_s", "wall_time_s", "candidates", "train_reward", "eval_seeds", "eval_reward",
+        "eval_success_rate", "eval_crashed", "env", "env_args", "program")
+
+
+@dataclass(frozen=True)
+class HighwayBench:
+    trials: int = 5
+    eval_seeds: int = 1000
+    budget: float | None = None
+    """Seconds per synthesis; None: the task file's."""
+    workers: int = 2
+    out: Path = Path("out/bench")
+    page: Path | None = None
+
+
+def _key(trial: int, s: HighwayBench) -> str:
+    return f"pbr|trial={trial}|budget={s.budget if s.budget is not None else 'task'}|eval={s.eval_seeds}"
+
+
+def _trial(trial: int, s: HighwayBench) -> dict:
+    from pbrlang.domains.base import make
+    from pbrlang.synth import driver
+    from pbrlang.synth.task import load_task, with_overrides
+
+    task = load_task(TASK)
+    over = {"eval_seeds": s.eval_seeds, **({"time_budget_s": s.budget} if s.budget is not None else {})}
+    task = with_overrides(task, **over)
+    domain = make(task.env, **task.env_args)
+    syn = driver.synthesize(task, domain, task.sketch, trial, workers=s.workers)
+    driver.write_outputs(syn, s.out / "highway" / f"trial{trial}", annotate=True)
+    return {"trial": trial, **{k: syn.record.get(k) for k in KEEP}}
+
+
+def bench_highway(s: HighwayBench, log: Callable[[str], None] = print) -> dict:
+    """Run the missing trials, then write ``highway.json`` and the page."""
+    s.out.mkdir(parents=True, exist_ok=True)
+    path = s.out / "highway.json"
+    data = _load(path, {"runs": {}})
+    settings = {"trials": s.trials, "eval_seeds": s.eval_seeds, "budget": s.budget, "workers": s.workers}
+    for trial in range(s.trials):
+        key = _key(trial, s)
+        if key in data["runs"]:
+            continue
+        log(f"highway trial {trial}")
+        r = data["runs"][key] = _isolated(_trial, trial, s)
+        log(f"highway trial {trial}: {r['status']}, accumulated reward {accumulated(r):.2f} over "
+            f"{r['eval_seeds']} seeds, crash rate {crash_rate(r):.1%}, {r['search_time_s']:.0f} s")
+        save(data, path, settings)
+    save(data, path, settings)
+    speed = s.out / "speed.json"
+    page = s.page or s.out / "highway.md"
+    sources = [path] + ([speed] if speed.exists() else [])
+    write_atomic(page, page_from(sources, page.parent))
+    return data
+
+
+def accumulated(r: dict) -> float:
+    """The mean accumulated reward at 1 a step."""
+    return r["eval_reward"] / (r.get("env_args") or {}).get("step_reward", 1.0)
+
+
+def crash_rate(r: dict) -> float:
+    return r["eval_crashed"] if r.get("eval_crashed") is not None else 1.0 - r["eval_success_rate"]
+
+
+def render(path: str, data: dict, speed: tuple[str, dict] | None, page_dir: Path) -> str:
+    runs = sorted(data["runs"].values(), key=lambda r: r["trial"])
+    st = data["settings"]
+    lines = ["# Highway driving: Table 3's Highway column", ""]
+    if runs:
+        rewards = [accumulated(r) for r in runs]
+        n = runs[0]["eval_seeds"]
+        lines += [f"PBR's synthesized programs on `{runs[0]['env']}`, {len(runs)} synthesis trial"
+                  f"{'s' if len(runs) != 1 else ''}, each evaluated on {n:,} seeds (accumulated reward over "
+                  "the 50-step horizon; 50 is the most an episode can earn):", "",
+                  "| trial | mean accumulated reward | crash rate | synthesis time | candidates | status |",
+                  "|---:|---:|---:|---:|---:|---|"]
+        for r in runs:
+            lines.append(f"| {r['trial']} | {accumulated(r):.2f} | {crash_rate(r):.1%} | {r['search_time_s']:.0f} s | "
+                         f"{r['candidates']:,} | {r['status']} |")
+        mean = statistics.fmean(rewards)
+        met = sum(x >= TARGET for x in rewards)
+        lines += ["", "| method | Highway (accumulated reward) | paper (Table 3) |", "|---|---:|---:|",
+                  f"| PBR | {mean:.2f} (mean of {len(runs)} trial{'s' if len(runs) != 1 else ''}) | {PAPER['PBR']} |",
+                  f"| DRL | not run here (`pbrlang baseline ppo`) | {PAPER['DRL']} |",
+                  f"| DRL-abs | not run here (`pbrlang baseline ppo-abs`) | {PAPER['DRL-abs']} |", "",
+                  f"Target: at least {TARGET:g} in each of 5 trials. Result: {met} of {len(runs)} trials reach it "
+                  f"(best {max(rewards):.2f}, worst {min(rewards):.2f})"
+                  + ("." if met == len(runs) == 5 else f"; the target is not met ({TARGET - min(rewards):.2f} "
+                     "short in the worst trial)." if met < len(runs) else "; fewer than 5 trials were run."), "",
+                  "The program of each trial (first trial shown; all are in the results file):", "", "```pbr",
+                  runs[0]["program"].rstrip(), "```", ""]
+    if speed is not None:
+        spath, sdata = speed
+        lines += ["## Speed: skill calls against raw `env.step`", "",
+                  "| id | stock env | policy steps timed | raw `env.step`/s | skill calls/s | speed-up | "
+                  "raw step time in: observation / neighbour search / reward and info |",
+                  "|---|---|---:|---:|---:|---:|---|"]
+        for r in sdata["rows"]:
+            sh = r["raw_profile_shares"]
+            lines.append(f"| `{r['id']}` | `{r['stock']}` | {r['steps']} | {r['raw_steps_per_s']:.2f} | "
+                         f"{r['skill_calls_per_s']:.2f} | {r['speedup']:.2f}x | "
+                         f"{sh.get('Kinematics observation', 0):.0%} / {sh.get('neighbour search', 0):.0%} / "
+                         f"{sh.get('reward terms and info', 0):.0%} |")
+        lines += ["", "Both columns run the same seeds and random meta-actions in one process, interleaved per "
+                  "seed (highway-env "
+                  f"{sdata.get('highway_env', '?')}, CPython {sdata.get('python', '?')}). A skill skips the "
+                  "observation, reward terms and info of `env.step` and uses an exact neighbour search "
+                  "([domain page](../domains/highway.md#speed)); `tests/domains/test_highway_speed.py` checks "
+                  "that every trajectory is unchanged. Shares are of cProfile's total for raw `env.step`.", "",
+                  f"    .venv/bin/python {sdata['command']}", "",
+                  f"Results: [`{spath}`]({link(spath, page_dir)}).", ""]
+    lines += ["## How it was run", ""]
+    if runs:
+        budget = f" --budget {st['budget']:g}" if st.get("budget") is not None else ""
+        lines += [f"    pbrlang bench highway --trials {st['trials']} --eval-seeds {st['eval_seeds']}{budget} "
+                  f"--workers {st['workers']} --out DIR", "",
+                  "Each trial is `pbrlang synth tasks/highway/highway.toml --seed TRIAL --eval-seeds "
+                  f"{st['eval_seeds']}`: full PBR (PBR_Sket and PBR_Prog) on `highway-fast`, training seeds from "
+                  "1,000,000 up, evaluation seeds 0..E-1. The DRL and DRL-abs rows are `pbrlang baseline` "
+                  "runs on the same env id and evaluation seeds; their numbers here are the paper's only.", "",
+                  f"Machine: {data.get('machine', '?')}. Date: {data.get('date', '?')}. Results: "
+                  f"[`{path}`]({link(path, page_dir)}).", ""]
+    sources = " ".join(f"--from {p}" for p in [path] + ([speed[0]] if speed else []))
+    lines += [f"This page again from the results: `pbrlang bench highway {sources} --page PAGE`.", ""]
+    return "\n".join(lines)
+
+
+def page_from(paths: list[Path], page_dir: Path) -> str:
+    """The page from a bench results file and, optionally, a speed results file."""
+    bench = speed = None
+    for p in paths:
+        data = recorded(p, "highway", ()) if p.suffix == ".json" else None
+        if data is not None and "rows" in data and "command" in data:
+            speed = (str(p), data)
+        elif data is not None and "runs" in data:
+            bench = (str(p), data)
+        else:
+            raise ValueError(f"{p}: neither pbrlang bench highway results nor benchmarks/highway_speed.py's")
+    if bench is None:
+        raise ValueError("the highway page needs the bench results (highway.json) among --from")
+    with malformed(paths):
+        return render(bench[0], bench[1], speed, page_dir)
