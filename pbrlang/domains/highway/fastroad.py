@@ -9,6 +9,13 @@ projection of a position ``(x, y)`` is ``(x - x0, y - y0)`` *exactly* (a product
 or 0.0 rounds to nothing), so the same answer comes from plain float comparisons over
 the positions, read once per frame while the drivers decide (positions do not change
 in ``Road.act``).  Every other road falls back to highway-env's own search.
+
+The other half of a ``highway-v0`` step is the collision check of every pair of
+vehicles in ``Road.step``; a pair whose distance exceeds the sum of their half
+diagonals plus the first one's travel in ``dt`` leaves ``handle_collisions`` without
+effect (its own pre-check).  ``step`` skips the pairs whose distance along x alone
+already exceeds that bound by a metre, so the pairs it does check, in the same order,
+are all that ever collide.
 """
 
 from __future__ import annotations
@@ -31,6 +38,21 @@ class FastRoad(Road):
             super().act()
         finally:
             self._frame = None
+
+    def step(self, dt: float) -> None:
+        vehicles = self.vehicles
+        for vehicle in vehicles:
+            vehicle.step(dt)
+        xs = [float(v.position[0]) for v in vehicles]
+        halves = [v.diagonal / 2 for v in vehicles]
+        n = len(vehicles)
+        for i, vehicle in enumerate(vehicles):
+            x, reach = xs[i], halves[i] + abs(vehicle.speed) * dt + 1.0
+            for j in range(i + 1, n):
+                if abs(xs[j] - x) <= reach + halves[j]:
+                    vehicle.handle_collisions(vehicles[j], dt)
+            for other in self.objects:
+                vehicle.handle_collisions(other, dt)
 
     def neighbour_vehicles(self, vehicle, lane_index=None):
         lane_index = lane_index or vehicle.lane_index
