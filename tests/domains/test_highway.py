@@ -176,6 +176,23 @@ def test_bad_env_args_exit_2_with_one_clear_line(arg, message, capsys):
     assert message in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
 
 
+def test_listing_domains_and_fmt_import_no_highway_env(tmp_path):
+    program = tmp_path / "p.pbr"
+    program.write_text("while (not crashed()) {  faster(); }\n")
+    code = textwrap.dedent(f"""
+        import sys
+        from pbrlang.cli import main
+        assert main(["fmt", {str(program)!r}]) == 0
+        assert main(["envs"]) == 0
+        assert main(["check", {str(program)!r}]) == 0
+        bad = [m for m in sys.modules if m.split(".")[0] == "highway_env" or m.startswith("pbrlang.domains.highway")]
+        assert not bad, bad
+        """)
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert program.read_text() == "while (not crashed()) {\n    faster();\n}\n"
+
+
 def test_without_highway_env_the_domain_is_listed_with_what_to_install(tmp_path):
     program = tmp_path / "p.pbr"
     program.write_text("idle();\n")

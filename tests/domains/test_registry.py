@@ -120,7 +120,7 @@ def test_import_pbrlang_imports_no_simulator_and_gymnasium_ids_need_no_domain_im
         import gymnasium  # after pbrlang: its ids are registered once gymnasium is imported
         env = gymnasium.make("pbrlang/Karel-Maze-v0")
         assert env.reset(seed=0)[0].shape == (8, 8, 16)
-        bad = [m for m in sys.modules if m.split(".")[0] in ("minigrid", "torch") or "toy_text" in m]
+        bad = [m for m in sys.modules if m.split(".")[0] in ("minigrid", "torch", "highway_env") or "toy_text" in m]
         assert not bad, bad
         """)
     assert r.returncode == 0, r.stderr
