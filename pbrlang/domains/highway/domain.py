@@ -7,6 +7,7 @@ highway-env is imported here, when a domain is made, never at registration
 from __future__ import annotations
 
 import copy
+import inspect
 import math
 from dataclasses import dataclass
 from typing import Any, Callable
@@ -28,7 +29,6 @@ class Arg:
     kind: type
     low: float
     high: float
-    what: str
 
     def parse(self, name: str, value: Any):
         ok = isinstance(value, (int, float)) and not isinstance(value, bool)
@@ -37,17 +37,17 @@ class Arg:
         if not ok:
             raise BadEnvArg(f"env arg {name}={value!r} must be {'an integer' if self.kind is int else 'a number'}")
         if not (math.isfinite(value) and self.low <= value <= self.high):
-            raise BadEnvArg(f"env arg {name}={value!r} is out of range: {name} ({self.what}) takes {self.low}..{self.high}")
+            raise BadEnvArg(f"env arg {name}={value!r} is out of range: {name} takes {self.low:g}..{self.high:g}")
         return self.kind(value)
 
 
-ARGS = {
-    "lanes": Arg("lanes_count", int, 1, 10, "lanes"),
-    "vehicles": Arg("vehicles_count", int, 0, 200, "other vehicles"),
-    "density": Arg("vehicles_density", float, 0.1, 10.0, "traffic density, highway-env's vehicles_density"),
-    "ttc": Arg("", float, 0.1, 60.0, "time-to-collision threshold of the clearance predicates, s"),
-    "margin": Arg("", float, 0.0, 100.0, "gap counted as touching in the time-to-collision, m"),
-    "step_reward": Arg("", float, 0.001, 1.0, "the reward of a rewarded step"),
+ARGS = {  # docs/domains/highway.md says what each means
+    "lanes": Arg("lanes_count", int, 1, 10),
+    "vehicles": Arg("vehicles_count", int, 0, 200),
+    "density": Arg("vehicles_density", float, 0.1, 10.0),
+    "ttc": Arg("", float, 0.1, 60.0),
+    "margin": Arg("", float, 0.0, 100.0),
+    "step_reward": Arg("", float, 0.001, 1.0),
 }
 STOCK = {"highway": "highway-v0", "highway-fast": "highway-fast-v0"}
 
@@ -112,7 +112,7 @@ class Highway(Domain):
 
     def describe(self) -> str:
         cfg = self._env.config
-        return (f"{(self.__doc__ or '').strip()}\n"
+        return (f"{inspect.cleandoc(self.__doc__ or '')}\n"
                 f"{cfg['lanes_count']} lanes, {cfg['vehicles_count']} other vehicles, density "
                 f"{cfg['vehicles_density']}, ttc {self.ttc} s, margin {self.margin} m, {cfg['simulation_frequency']} simulation frames "
                 "per policy step.")
