@@ -113,8 +113,14 @@ def render(path: str, data: dict, speed: tuple[str, dict] | None, page_dir: Path
                   f"(best {max(rewards):.2f}, worst {min(rewards):.2f})"
                   + ("." if met == len(runs) == 5 else f"; the target is not met ({TARGET - min(rewards):.2f} "
                      "short in the worst trial)." if met < len(runs) else "; fewer than 5 trials were run."), "",
-                  "The program of each trial (first trial shown; all are in the results file):", "", "```pbr",
-                  runs[0]["program"].rstrip(), "```", ""]
+                  "The setting: `highway-fast` with its defaults (highway-fast-v0's 3 lanes and 20 other "
+                  "vehicles, ttc threshold 3 s), horizon 50 policy steps, reward 1 per step in the right-most "
+                  "lane at the top speed set-point ([domain page](../domains/highway.md)). The crash rate is the "
+                  "share of evaluation episodes that end in a collision. `highway` (highway-v0's 50 vehicles, 15 "
+                  "frames a step) is not benchmarked: on this machine it runs at a tenth of the speed.", "",
+                  "The program of each trial:", ""]
+        for r in runs:
+            lines += [f"Trial {r['trial']}:", "", "```pbr", r["program"].rstrip(), "```", ""]
     if speed is not None:
         spath, sdata = speed
         lines += ["## Speed: skill calls against raw `env.step`", "",
