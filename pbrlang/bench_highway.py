@@ -95,14 +95,14 @@ def render(path: str, data: dict, speed: tuple[str, dict] | None, page_dir: Path
     if runs:
         rewards = [accumulated(r) for r in runs]
         n = runs[0]["eval_seeds"]
-        lines += [f"PBR's synthesized programs on `{runs[0]['env']}`, {len(runs)} synthesis trial"
-                  f"{'s' if len(runs) != 1 else ''}, each evaluated on {n:,} seeds (accumulated reward over "
-                  "the 50-step horizon; 50 is the most an episode can earn):", "",
-                  "| trial | mean accumulated reward | crash rate | synthesis time | candidates | status |",
+        lines += ["| trial | mean accumulated reward | crash rate | synthesis time | candidates | status |",
                   "|---:|---:|---:|---:|---:|---|"]
         for r in runs:
             lines.append(f"| {r['trial']} | {accumulated(r):.2f} | {crash_rate(r):.1%} | {r['search_time_s']:.0f} s | "
                          f"{r['candidates']:,} | {r['status']} |")
+        lines += ["", f"PBR's synthesized programs on `{runs[0]['env']}`, {len(runs)} synthesis trial"
+                  f"{'s' if len(runs) != 1 else ''}, each evaluated on {n:,} seeds: the mean accumulated reward "
+                  "over the 50-step horizon (50 is the most an episode can earn)."]
         mean = statistics.fmean(rewards)
         met = sum(x >= TARGET for x in rewards)
         lines += ["", "| method | Highway (accumulated reward) | paper (Table 3) |", "|---|---:|---:|",

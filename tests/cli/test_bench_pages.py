@@ -8,12 +8,13 @@ from pathlib import Path
 
 import pytest
 
-from pbrlang import bench, bench_interpreter, bench_minigrid
+from pbrlang import bench, bench_highway, bench_interpreter, bench_minigrid
 from tests.cli.test_cli import assert_clean_error, pbr
 
 ROOT = Path(__file__).resolve().parents[2]
 PAGES = sorted((ROOT / "docs" / "benchmarks").glob("*.md"))
-MAKE_PAGE = {"karel": bench.page_from, "minigrid": bench_minigrid.page_from, "interpreter": bench_interpreter.page_from}
+MAKE_PAGE = {"karel": bench.page_from, "minigrid": bench_minigrid.page_from, "interpreter": bench_interpreter.page_from,
+             "highway": bench_highway.page_from}
 
 
 def _again(page: Path) -> tuple[str, list[str]]:

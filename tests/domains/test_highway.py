@@ -208,3 +208,18 @@ def test_without_highway_env_the_domain_is_listed_with_what_to_install(tmp_path)
     listing = "".join(c for c in r.stdout if c.isascii() and not c.isspace())  # the table's cells, unwrapped
     assert "highway-fast" in listing and "notinstalled:pipinstall'highway-env>=1.12,<1.13'" in listing
     assert "pip install 'pbrlang[highway]'" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_the_shipped_program_checks_against_the_domain_and_is_formatted():
+    from pbrlang.lang.check import check
+    from pbrlang.lang.loader import load
+    from pbrlang.lang.parser import read_source
+    from pbrlang.lang.printer import print_program
+
+    path = Path(__file__).parents[2] / "programs" / "highway" / "highway.pbr"
+    loaded = load(str(path))
+    check(loaded.program, make("highway-fast").signature, imported=loaded.imported, file=loaded.file,
+          source=loaded.source)
+    source = read_source(path)
+    assert print_program(parse(source, str(path))) == source, f"run: pbrlang fmt {path}"
+    assert "@pre" in source  # annotated with the conditions synthesis inferred
