@@ -135,15 +135,21 @@ def test_theorem_4_1_reduce_equals_a_plain_run():
     from pbrlang.synth.task import Task
 
     task = Task(env="highway-fast", env_args={"vehicles": 6, "step_reward": 0.02}, horizon=12, threshold=0.1,
-                name="hw", sketch="while (not crashed()) { ??C }", train_seeds=2)
+                name="hw", sketch="while (not crashed()) { ??C }", train_seeds=2, max_candidates=25)
     domain = make(task.env, **task.env_args)
     s = PBRProg(domain, driver.sketch_program(task.sketch, domain), driver.configure(task, domain, 0))
     res = s.run(time_budget=20)
     assert res.program is not None
+    checked = 0
     for k in range(2):
         red = s.reduce(res.program, k)
-        plain = s.plain(red.program if red.program is not None else res.program, k)
+        if red.program is None or red.partial:
+            continue
+        plain = s.plain(red.program, k)
         assert (plain.reward, plain.status, plain.steps) == (red.reward, red.status, red.steps)
+        assert red.steps > 0
+        checked += 1
+    assert checked
 
 
 def test_a_hand_written_program_earns_its_pinned_rewards():
