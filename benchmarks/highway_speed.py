@@ -7,8 +7,8 @@ the same random meta-actions run (a) through unmodified highway-env (``gymnasium
 of the stock id with the domain's config, ``env.step``) and (b) as the domain's skills,
 interleaved per seed so that machine load hits both alike.  A crash starts the next
 seed.  It also profiles raw ``env.step`` (cProfile) and reports the share of its time in
-the parts the domain removes or replaces: the observation, the reward and info, and the
-neighbour search.
+the parts the domain removes or replaces: the observation, the reward and info, the
+neighbour search and the collision checks.
 """
 
 from __future__ import annotations
@@ -34,6 +34,7 @@ PARTS = {  # cProfile entries (file suffix, function) -> what they are
     ("abstract.py", "_info"): "reward terms and info",
     ("highway_env.py", "_reward"): "reward terms and info",
     ("road.py", "neighbour_vehicles"): "neighbour search",
+    ("objects.py", "handle_collisions"): "collision checks",
 }
 
 

@@ -125,18 +125,19 @@ def render(path: str, data: dict, speed: tuple[str, dict] | None, page_dir: Path
         spath, sdata = speed
         lines += ["## Speed: skill calls against raw `env.step`", "",
                   "| id | stock env | policy steps timed | raw `env.step`/s | skill calls/s | speed-up | "
-                  "raw step time in: observation / neighbour search / reward and info |",
+                  "raw step time in: observation / neighbour search / collision checks / reward and info |",
                   "|---|---|---:|---:|---:|---:|---|"]
         for r in sdata["rows"]:
             sh = r["raw_profile_shares"]
             lines.append(f"| `{r['id']}` | `{r['stock']}` | {r['steps']} | {r['raw_steps_per_s']:.2f} | "
                          f"{r['skill_calls_per_s']:.2f} | {r['speedup']:.2f}x | "
                          f"{sh.get('Kinematics observation', 0):.0%} / {sh.get('neighbour search', 0):.0%} / "
-                         f"{sh.get('reward terms and info', 0):.0%} |")
+                         f"{sh.get('collision checks', 0):.0%} / {sh.get('reward terms and info', 0):.0%} |")
         lines += ["", "Both columns run the same seeds and random meta-actions in one process, interleaved per "
                   "seed (highway-env "
                   f"{sdata.get('highway_env', '?')}, CPython {sdata.get('python', '?')}). A skill skips the "
-                  "observation, reward terms and info of `env.step` and uses an exact neighbour search "
+                  "observation, reward terms and info of `env.step` and uses an exact neighbour search and "
+                  "collision pre-filter "
                   "([domain page](../domains/highway.md#speed)); `tests/domains/test_highway_speed.py` checks "
                   "that every trajectory is unchanged. Shares are of cProfile's total for raw `env.step`.", "",
                   f"    .venv/bin/python {sdata['command']}", "",

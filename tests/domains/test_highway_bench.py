@@ -34,7 +34,7 @@ def test_the_page_reports_accumulated_reward_crash_rate_and_speed(tmp_path, caps
     assert "| 0 | 20.00 | 20.0% | 600 s |" in text and "| 1 | 15.00 |" in text  # reward / step_reward
     assert "| PBR | 17.50 (mean of 2 trials) | 19 |" in text and "| DRL-abs | not run here" in text
     assert "1 of 2 trials reach it" in text and "4.00 short in the worst trial" in text
-    assert "| `highway-fast` | `highway-fast-v0` | 60 | 10.00 | 20.00 | 2.00x | 20% / 37% / 0% |" in text
+    assert "| `highway-fast` | `highway-fast-v0` | 60 | 10.00 | 20.00 | 2.00x | 20% / 37% / 0% / 0% |" in text
     assert text == capsys.readouterr().out
 
 
