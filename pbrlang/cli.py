@@ -81,6 +81,8 @@ def make_domain(env_id: str, env_args: dict[str, Any]):
         raise UsageError(f"unknown env {env_id!r}{hint} (`pbrlang envs` lists them all)") from None
     except (base.BadEnvArg, TypeError) as e:
         raise UsageError(f"bad --env-arg for {env_id}: {e}") from None
+    except ModuleNotFoundError as e:  # a domain whose simulator is an optional extra
+        raise UsageError(f"env {env_id}: {e}") from None
 
 
 def load_checked(path: str, domain=None, library: str | None = None):
@@ -830,6 +832,8 @@ def cmd_bench(a: argparse.Namespace) -> int:
     workers = a.workers if a.workers else default_workers()
     if a.suite == "minigrid":
         return _bench_minigrid(a, listed, workers, log)
+    if a.suite == "highway":
+        return _bench_highway(a, workers, log)
     if a.curriculum is not None or a.only_trials is not None or a.parts is not None:
         raise UsageError("--curriculum, --only-trials and --parts go with the minigrid suite")
     if a.suite == "interpreter":
@@ -856,10 +860,11 @@ def _bench_page(a: argparse.Namespace) -> int:
     """``--from``: the page made again from recorded results; nothing runs."""
     from pbrlang import bench, bench_interpreter, bench_minigrid
 
-    from pbrlang import bench_baselines
+    from pbrlang import bench_baselines, bench_highway
 
     make_page = {"karel": bench.page_from, "minigrid": bench_minigrid.page_from,
-                 "interpreter": bench_interpreter.page_from, "baselines": bench_baselines.page_from}[a.suite]
+                 "interpreter": bench_interpreter.page_from, "baselines": bench_baselines.page_from,
+                 "highway": bench_highway.page_from}[a.suite]
     page = Path(a.page or Path(a.out) / f"{a.suite}.md")
     try:
         text = make_page([Path(p) for p in a.recorded], page.parent)
@@ -885,6 +890,22 @@ def _bench_interpreter(a: argparse.Namespace, listed) -> int:
                         log=lambda line: err.print(line, markup=False))
     out.print(page.read_text(), markup=False, end="")
     err.print(f"wrote {page} and {out_dir / 'interpreter.json'}", markup=False)
+    return EXIT_OK
+
+
+def _bench_highway(a: argparse.Namespace, workers: int, log) -> int:
+    from pbrlang import bench_highway as H
+
+    given = [f"--{k.replace('_', '-')}" for k in ("tables", "methods", "tasks", "curriculum", "only_trials", "parts")
+             if getattr(a, k) is not None]
+    if given:
+        raise UsageError(f"{', '.join(given)} do not go with the highway suite")
+    settings = H.HighwayBench(trials=a.trials, eval_seeds=a.eval_seeds or 1000, budget=a.budget, workers=workers,
+                              out=Path(a.out), page=Path(a.page) if a.page else None)
+    H.bench_highway(settings, log=log)
+    page = settings.page or settings.out / "highway.md"
+    out.print(page.read_text(), markup=False, end="")
+    err.print(f"wrote {page} and {settings.out / 'highway.json'}", markup=False)
     return EXIT_OK
 
 
@@ -1036,7 +1057,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     b = sub.add_parser("bench", help="regenerate the paper's tables (Karel: 1, 2, 4, 5, 6, 7; MiniGrid: Fig. 21, "
                        "Table 8) or the interpreter's speed, and their page")
-    b.add_argument("suite", choices=["karel", "minigrid", "interpreter", "baselines"],
+    b.add_argument("suite", choices=["karel", "minigrid", "interpreter", "highway", "baselines"],
                    help="benchmark suite (baselines: the deep-RL page from --from results)")
     b.add_argument("--tables", metavar="T,..", help="karel: tables to make (default all: 1,2,4,5,6,7)")
     b.add_argument("--methods", metavar="M,..", help="karel: only these methods (pbr, prog, enums, enumr, sket+enumr, "
