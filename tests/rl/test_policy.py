@@ -18,10 +18,16 @@ PROGRAMS = sorted((ROOT / "programs").rglob("*.pbr"))
 SEEDS = 20
 
 
+ENVS = {"highway/highway.pbr": "highway-fast"}
+"""Programs synthesized on an id their path does not name (tasks/highway/highway.toml's env)."""
+
+
 def _domain_of(path: Path) -> str:
-    """programs/<family>/[...]/[figNN_]<task>.pbr -> <family>-<task>."""
-    family = path.relative_to(ROOT / "programs").parts[0]
-    return f"{family}-{path.stem.rpartition('_')[2]}"
+    """programs/<family>/[...]/[figNN_]<task>.pbr -> <family>-<task>, unless ENVS names it."""
+    rel = path.relative_to(ROOT / "programs")
+    if rel.as_posix() in ENVS:
+        return ENVS[rel.as_posix()]
+    return f"{rel.parts[0]}-{path.stem.rpartition('_')[2]}"
 
 
 def _run_rewards(path: Path, domain_id: str, capsys) -> list[float]:
