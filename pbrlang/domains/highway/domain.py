@@ -9,6 +9,8 @@ from __future__ import annotations
 import copy
 import inspect
 import math
+import os
+import tempfile
 from dataclasses import dataclass
 from typing import Any, Callable
 
@@ -106,6 +108,7 @@ class Highway(Domain):
         return not world.crashed
 
     def render_rgb(self, world: HighwayWorld):
+        _quiet_sdl()
         env = world.env
         env.render_mode = "rgb_array"
         return env.render()
@@ -143,3 +146,15 @@ def highway_fast(**env_args: Any) -> Highway:
     """``highway-fast``: ``highway-fast-v0`` (3 lanes, 20 vehicles, 5 frames a step, only the
     ego car's collisions checked)."""
     return Highway("highway-fast-v0", **env_args)
+
+
+def _quiet_sdl() -> None:
+    """highway-env renders with pygame, whose SDL prints an error line when the session has
+    no ``XDG_RUNTIME_DIR`` (a server, CI, a container): give it one of the user's own, off
+    screen and silent."""
+    os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+    os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
+    if not os.environ.get("XDG_RUNTIME_DIR"):
+        runtime = os.path.join(tempfile.gettempdir(), f"pbrlang-sdl-{os.getuid()}")
+        os.makedirs(runtime, mode=0o700, exist_ok=True)
+        os.environ["XDG_RUNTIME_DIR"] = runtime
