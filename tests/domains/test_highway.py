@@ -229,3 +229,26 @@ def test_the_shipped_program_checks_against_the_domain_and_is_formatted():
     source = read_source(path)
     assert print_program(parse(source, str(path))) == source, f"run: pbrlang fmt {path}"
     assert "@pre" in source  # annotated with the conditions synthesis inferred
+
+
+def test_render_draws_highway_envs_frames_quietly(tmp_path):
+    """`pbrlang run --render` writes highway-env's own frames, one per step and the start,
+    and no SDL complaint reaches the terminal where the session has no XDG_RUNTIME_DIR."""
+    import os
+    import subprocess
+    import sys
+
+    from PIL import Image
+
+    env = {k: v for k, v in os.environ.items() if k not in ("XDG_RUNTIME_DIR", "SDL_AUDIODRIVER")}
+    gif = tmp_path / "drive.gif"
+    done = subprocess.run(
+        [sys.executable, "-m", "pbrlang", "run", str(Path(__file__).parent / "highway_hand.pbr"), "--env", "highway-fast",
+         "--env-arg", "vehicles=5", "--seed", "0", "--horizon", "3", "--render", str(gif)],
+        capture_output=True, text=True, env=env, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert "XDG_RUNTIME_DIR" not in done.stdout + done.stderr
+    with Image.open(gif) as im:
+        assert im.n_frames == 4 and im.size[0] > 100  # identical frames would be merged into one
+        first = im.convert("RGB")
+    assert len(first.getcolors(maxcolors=1 << 16) or ()) > 3  # a drawn road and cars, not a blank frame

@@ -151,8 +151,7 @@ def highway_fast(**env_args: Any) -> Highway:
 def _quiet_sdl() -> None:
     """highway-env renders with pygame, whose SDL prints an error line when the session has
     no ``XDG_RUNTIME_DIR`` (a server, CI, a container): give it one of the user's own, off
-    screen and silent."""
-    os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+    screen and silent.  (Not ``SDL_VIDEODRIVER=dummy``: highway-env then draws nothing.)"""
     os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
     if not os.environ.get("XDG_RUNTIME_DIR"):
         runtime = os.path.join(tempfile.gettempdir(), f"pbrlang-sdl-{os.getuid()}")
