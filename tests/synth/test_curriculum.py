@@ -2,6 +2,8 @@
 
 import json
 
+import pytest
+
 from pbrlang.synth.curriculum import is_curriculum, load_curriculum
 from tests.cli.test_cli import assert_clean_error, pbr
 
@@ -79,14 +81,15 @@ def test_bad_curriculum_files(tmp_path):
     assert_clean_error(pbr("synth", bad), "unknown key 'libray'")
 
 
-def test_shipped_minigrid_curriculum_loads():
+@pytest.mark.parametrize("file, steps", [("curriculum.toml", 7), ("curriculum-handwritten.toml", 27)])
+def test_shipped_minigrid_curriculum_loads(file, steps):
     from pathlib import Path
 
     from pbrlang.synth.curriculum import procedure_name
     from pbrlang.synth.task import load_task
 
-    cur = load_curriculum(Path(__file__).parents[2] / "tasks" / "minigrid" / "curriculum.toml")
-    assert len(cur.tasks) == 27 and all(t.exists() for t in cur.tasks)
+    cur = load_curriculum(Path(__file__).parents[2] / "tasks" / "minigrid" / file)
+    assert len(cur.tasks) == steps and all(t.exists() for t in cur.tasks)
     lifted: set[str] = set()
     for file in cur.tasks:  # a step is offered only procedures that earlier steps lift
         task = load_task(file)

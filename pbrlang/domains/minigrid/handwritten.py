@@ -3,7 +3,7 @@
 Each step is one of the paper's tasks (:mod:`.tasks`) with a subgoal (:mod:`.subgoal`) in
 place of MiniGrid's own success and, for some, a ``prepare`` that changes the
 start (the key already in hand, the agent in front of a door).  Their programs
-become the library procedures that ``tasks/minigrid/curriculum.toml`` builds the
+become the library procedures that ``tasks/minigrid/curriculum-handwritten.toml`` builds the
 key tasks from (MultiRoom's doors, DoorKey, UnlockPickup, LockedRoom's room sweep).
 This module is the curriculum's only MiniGrid code: a curriculum made another way
 needs none of it.

@@ -3,7 +3,10 @@
 FindObject and MultiRoom with open doors are the intermediate tasks the paper
 names; the other six are MiniGrid's own environments.  Their worlds are
 MiniGrid's, rewarded by MiniGrid's own success.  The reward-defined curriculum
-steps built on them are in :mod:`.handwritten`.
+steps built on them are in :mod:`.handwritten`.  :data:`PAPER_ENVS` names the ids
+whose start states and rewards are the environments' own: the only ones the
+reward-honest curriculum (``tasks/minigrid/curriculum.toml``) may use, varied only
+through their env args.
 """
 
 from __future__ import annotations
@@ -146,3 +149,17 @@ class UnlockPickup(MiniGridTask):
                                   max_steps=max_steps or 8 * room_size**2)
 
         return Env()
+
+
+PAPER_ENVS: dict[str, type[MiniGridTask]] = {
+    "minigrid-findobject": FindObject,
+    "minigrid-crossing": Crossing,
+    "minigrid-lavacrossing": LavaCrossing,
+    "minigrid-multiroom": MultiRoom,
+    "minigrid-lockedroom": LockedRoom,
+    "minigrid-doorkey": DoorKey,
+    "minigrid-unlockpickup": UnlockPickup,
+}
+"""The paper's environments by registry id: MiniGrid's start states and success, nothing
+written for a sub-goal (not OpenMultiRoom, whose start opens the doors).  A variant of
+one is the same id with other env args (a smaller room, fewer rooms)."""
