@@ -8,7 +8,7 @@ from pathlib import Path
 from pbrlang.domains.base import make
 from pbrlang.domains.minigrid.domain import MiniGridTask
 from pbrlang.domains.minigrid.tasks import PAPER_ENVS
-from pbrlang.synth.curriculum import load_curriculum
+from pbrlang.synth.curriculum import load_curriculum, procedure_name
 from pbrlang.synth.task import load_task
 
 TASKS = Path(__file__).parents[2] / "tasks" / "minigrid"
@@ -72,3 +72,11 @@ def test_headline_steps_vary_env_args_only_and_rank_by_objects():
     counts = [len(objects(t)) for t in tasks]
     assert counts == sorted(counts) and counts[0] == 1
     assert {t.env for t in tasks} == set(PAPER_ENVS)
+
+
+def test_each_step_is_offered_the_procedures_of_the_steps_with_fewer_objects():
+    """One rule for every step, rather than a choice per task."""
+    tasks = [load_task(f) for f in load_curriculum(HEADLINE).tasks]
+    for task in tasks:
+        fewer = [procedure_name(t) for t in tasks if len(objects(t)) < len(objects(task))]
+        assert list(task.procedures) == fewer, task.name
