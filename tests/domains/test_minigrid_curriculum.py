@@ -80,3 +80,25 @@ def test_each_step_is_offered_the_procedures_of_the_steps_with_fewer_objects():
     for task in tasks:
         fewer = [procedure_name(t) for t in tasks if len(objects(t)) < len(objects(task))]
         assert list(task.procedures) == fewer, task.name
+
+
+def test_recorded_solved_steps_solve_their_tasks():
+    """results/minigrid-honest: each step recorded as solved (1.0 over 5000 evaluation seeds)
+    scores 1.0 on the first 200 of them, linked against its trial's library."""
+    import json
+
+    from tests.cli.test_cli import pbr
+
+    results = Path(__file__).parents[2] / "results" / "minigrid-honest"
+    checked = 0
+    for record in sorted(results.glob("trial*.json")):
+        trial = results / record.stem
+        for step in json.loads(record.read_text())["steps"]:
+            if step["status"] != "solved":
+                continue
+            out = pbr("run", trial / f"{step['task']}.pbr", "--env", step["env"], "--lib", trial / "lib",
+                      "--seeds", "200", "--json", "--no-episodes")
+            assert out.returncode == 0, out.stderr
+            assert step["eval_reward"] == 1.0 and json.loads(out.stdout)["mean_reward"] == 1.0, (record.stem, step["task"])
+            checked += 1
+    assert checked >= 7
