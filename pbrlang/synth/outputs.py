@@ -69,8 +69,14 @@ class OutputLock:
             who = f" (pid {holder})" if holder.isdigit() else ""
             raise OutputError(f"another pbrlang synth{who} is writing {self.path.name[1:-5]!r} to "
                               f"{self.path.parent}: wait for it, or give this run another --out") from None
-        os.ftruncate(fd, 0)
-        os.write(fd, f"{os.getpid()}\n".encode())
+        except OSError as e:  # a file system without locks (ENOLCK, some network mounts)
+            os.close(fd)
+            raise OutputError(f"{self.path}: cannot lock the output: {e.strerror or e}") from None
+        try:  # the pid only names the holder in another run's message: the lock is held without it
+            os.ftruncate(fd, 0)
+            os.write(fd, f"{os.getpid()}\n".encode())
+        except OSError:
+            pass
         self.fd = fd
         return self
 
