@@ -10,15 +10,12 @@ import signal
 import subprocess
 import sys
 from pathlib import Path
-from unittest import mock
 
 import gymnasium as gym
 import numpy as np
 import pytest
 
 from pbrlang.cli import main
-from pbrlang.domains import base
-from pbrlang.domains.base import registered
 
 pytest.importorskip("stable_baselines3")
 from pbrlang.rl import baseline as B  # noqa: E402
@@ -139,16 +136,8 @@ def test_unknown_method(maze_task, capsys):
                                                                                     capsys)
 
 
-def test_a_domain_without_raw_observation(capsys):
-    sys.path.insert(0, str(ROOT / "examples" / "frozenlake"))
-    try:
-        import pbrlang_frozenlake
-    finally:
-        sys.path.pop(0)
-    registered()
-    with mock.patch.dict(base._REGISTRY):
-        pbrlang_frozenlake.register_domains()
-        text = _one_line_exit_2(["baseline", "ppo", str(ROOT / "examples/frozenlake/frozenlake.toml")], capsys)
+def test_a_domain_without_raw_observation(frozenlake, capsys):
+    text = _one_line_exit_2(["baseline", "ppo", str(ROOT / "examples/frozenlake/frozenlake.toml")], capsys)
     assert "frozenlake has no raw observation" in text and "ppo-abs" in text
 
 

@@ -5,10 +5,8 @@ one step is one skill call with the domain's reward, and ``reset(seed=s)`` is th
 from __future__ import annotations
 
 import random
-import sys
 import warnings
 from pathlib import Path
-from unittest import mock
 
 import gymnasium as gym
 import numpy as np
@@ -16,7 +14,6 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import pbrlang  # noqa: F401  (registers the Gymnasium ids)
-from pbrlang.domains import base
 from pbrlang.domains.base import make, registered
 from pbrlang.gym_ids import task_gym_id
 from pbrlang.rl.env import NoRawObservation, TaskEnv
@@ -82,19 +79,11 @@ def test_horizon_truncates():
     assert env.step(turn)[3] is True
 
 
-def test_a_domain_without_a_state_tensor_says_so():
-    sys.path.insert(0, str(ROOT / "examples" / "frozenlake"))
-    try:
-        import pbrlang_frozenlake
-    finally:
-        sys.path.pop(0)
-    registered()
-    with mock.patch.dict(base._REGISTRY):
-        pbrlang_frozenlake.register_domains()
-        env = TaskEnv("frozenlake", observation="abs")
-        assert env.observation_space.n == len(env.domain.signature.ground_predicates())
-        with pytest.raises(NoRawObservation, match="frozenlake has no raw observation"):
-            TaskEnv("frozenlake", observation="raw")
+def test_a_domain_without_a_state_tensor_says_so(frozenlake):
+    env = TaskEnv("frozenlake", observation="abs")
+    assert env.observation_space.n == len(env.domain.signature.ground_predicates())
+    with pytest.raises(NoRawObservation, match="frozenlake has no raw observation"):
+        TaskEnv("frozenlake", observation="raw")
 
 
 @pytest.mark.parametrize("domain_id", [d for d in DOMAINS if d.startswith("karel-")])
