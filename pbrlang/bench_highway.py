@@ -7,7 +7,8 @@ domain's scaled by ``step_reward`` (so that the synthesizer's threshold, at most
 share of the horizon); the page reports the accumulated reward, reward / step_reward,
 which is what the same runs earn at 1 a step.  ``<out>/highway.json`` is written after
 every trial (a stopped bench resumes); ``--from`` makes the page again from it and,
-given too, the speed results of ``benchmarks/highway_speed.py``.
+given too, the speed results of ``benchmarks/highway_speed.py`` and the hand-written
+programs' rewards of ``benchmarks/highway_ceiling.py``.
 """
 
 from __future__ import annotations
@@ -74,7 +75,7 @@ def bench_highway(s: HighwayBench, log: Callable[[str], None] = print) -> dict:
     save(data, path, settings)
     speed = s.out / "speed.json"
     page = s.page or s.out / "highway.md"
-    sources = [path] + ([speed] if speed.exists() else [])
+    sources = [path] + [f for f in (speed, s.out / "ceiling.json") if f.exists()]
     write_atomic(page, page_from(sources, page.parent))
     return data
 
@@ -88,7 +89,36 @@ def crash_rate(r: dict) -> float:
     return r["eval_crashed"] if r.get("eval_crashed") is not None else 1.0 - r["eval_success_rate"]
 
 
-def render(path: str, data: dict, speed: tuple[str, dict] | None, page_dir: Path) -> str:
+def _ceiling(source: tuple[str, dict], page_dir: Path) -> list[str]:
+    """What hand-written programs earn: how far the DSL can drive at all."""
+    cpath, cdata = source
+    rows = cdata["rows"]
+    lines = ["## What hand-written programs reach", "",
+             "| program | traffic | accumulated reward, paper's text (of 50) | highway-env's reward (of 25) | "
+             "crash rate |", "|---|---|---:|---:|---:|"]
+    for r in rows:
+        name = Path(r["program"]).name
+        lines.append(f"| [`{name}`]({link(r['program'], page_dir)}) | {r['setting']} | "
+                     f"{r['rightmost']['mean']:.2f} | {r['highway-env']['mean']:.2f} | {r['crash_rate']:.1%} |")
+    best = max(r["rightmost"]["mean"] for r in rows)
+    best_env = max(r["highway-env"]["mean"] for r in rows)
+    lines += ["", f"Programs written by hand in the domain's DSL, on `highway-fast` (5 frames a step), evaluation "
+              f"seeds 0..{rows[0]['seeds'] - 1}. The best earns {best:.2f} of the paper's text's reward "
+              f"({TARGET - best:.2f} short of {TARGET:g}) and {best_env:.2f} of highway-env's own. "
+              "The paper's text (1 a step in the right-most lane at the top speed) cannot give Table 3's "
+              "DRL-abs 6.98 for a policy that always slows down (it earns 0 there) nor DRL's -0.02 (it is never "
+              "negative); highway-env's own reward, unnormalized, can (slowing down in the right lanes earns "
+              "about 0.05–0.1 a step, a crash -1), so Table 3 was most likely measured with it "
+              "(`--env-arg reward=highway-env`). Most crashes are rear-end collisions at the lowest set-point, "
+              "20 m/s, behind a car going slower with both side lanes taken: `slower()` cannot go below it.", "",
+              f"    .venv/bin/python {cdata['command']}", "",
+              f"Results: [`{cpath}`]({link(cpath, page_dir)}) ({cdata.get('machine', '?')}, {cdata.get('date', '?')}).",
+              ""]
+    return lines
+
+
+def render(path: str, data: dict, speed: tuple[str, dict] | None, page_dir: Path,
+           ceiling: tuple[str, dict] | None = None) -> str:
     runs = sorted(data["runs"].values(), key=lambda r: r["trial"])
     st = data["settings"]
     lines = ["# Highway driving: Table 3's Highway column", ""]
@@ -121,6 +151,8 @@ def render(path: str, data: dict, speed: tuple[str, dict] | None, page_dir: Path
                   "The program of each trial:", ""]
         for r in runs:
             lines += [f"Trial {r['trial']}:", "", "```pbr", r["program"].rstrip(), "```", ""]
+    if ceiling is not None:
+        lines += _ceiling(ceiling, page_dir)
     if speed is not None:
         spath, sdata = speed
         lines += ["## Speed: skill calls against raw `env.step`", "",
@@ -153,23 +185,26 @@ def render(path: str, data: dict, speed: tuple[str, dict] | None, page_dir: Path
                   "runs on the same env id and evaluation seeds; their numbers here are the paper's only.", "",
                   f"Machine: {data.get('machine', '?')}. Date: {data.get('date', '?')}. Results: "
                   f"[`{path}`]({link(path, page_dir)}).", ""]
-    sources = " ".join(f"--from {p}" for p in [path] + ([speed[0]] if speed else []))
+    sources = " ".join(f"--from {p}" for p in [path] + [x[0] for x in (speed, ceiling) if x])
     lines += [f"This page again from the results: `pbrlang bench highway {sources} --page PAGE`.", ""]
     return "\n".join(lines)
 
 
 def page_from(paths: list[Path], page_dir: Path) -> str:
-    """The page from a bench results file and, optionally, a speed results file."""
-    bench = speed = None
+    """The page from a bench results file and, optionally, speed and hand-program results."""
+    bench = speed = ceiling = None
     for p in paths:
         data = recorded(p, "highway", ()) if p.suffix == ".json" else None
-        if data is not None and "rows" in data and "command" in data:
+        if data is not None and data.get("kind") == "ceiling" and "rows" in data:
+            ceiling = (str(p), data)
+        elif data is not None and "rows" in data and "command" in data:
             speed = (str(p), data)
         elif data is not None and "runs" in data:
             bench = (str(p), data)
         else:
-            raise ValueError(f"{p}: neither pbrlang bench highway results nor benchmarks/highway_speed.py's")
+            raise ValueError(f"{p}: not pbrlang bench highway results, nor benchmarks/highway_speed.py's or "
+                             "highway_ceiling.py's")
     if bench is None:
         raise ValueError("the highway page needs the bench results (highway.json) among --from")
     with malformed(paths):
-        return render(bench[0], bench[1], speed, page_dir)
+        return render(bench[0], bench[1], speed, page_dir, ceiling)

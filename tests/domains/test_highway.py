@@ -20,7 +20,7 @@ from pbrlang.domains.base import make  # noqa: E402
 from pbrlang.domains.highway import dsl  # noqa: E402
 from pbrlang.lang.parser import parse  # noqa: E402
 
-HAND = Path(__file__).parent / "highway_hand.pbr"
+HAND = Path(__file__).parents[2] / "benchmarks" / "highway_hand" / "pass-left.pbr"
 
 
 def empty_road(lane: int, lanes: int = 3, speed: float = 25.0, **env_args):
@@ -161,6 +161,21 @@ def test_a_hand_written_program_earns_its_pinned_rewards():
     assert [e.reward for e in ev.episodes] == [15.0, 2.0, 11.0]
     assert [e.steps for e in ev.episodes] == [50, 19, 50]  # seed 1 ends in a crash
     assert [e.success for e in ev.episodes] == [True, False, True]
+    assert [e.extras["rightmost_top_steps"] for e in ev.episodes] == [15.0, 2.0, 11.0]
+
+
+def test_highway_envs_reward_scores_the_same_drive_with_its_own_terms():
+    from pbrlang.lang.loader import load
+    from pbrlang.runtime.evaluate import SerialEvaluator
+
+    d = make("highway-fast", vehicles=10, reward="highway-env")
+    ev = SerialEvaluator().evaluate(load(str(HAND)).linked(), d, range(3))
+    assert [e.steps for e in ev.episodes] == [50, 19, 50]  # the same trajectories as above
+    assert [e.extras["rightmost_top_steps"] for e in ev.episodes] == [15.0, 2.0, 11.0]
+    crashed = ev.episodes[1]
+    assert crashed.extras["crashed"] == 1.0 and crashed.reward < 19 * 0.5 - 1 + 1e-9  # -1 on the crash
+    for e in (ev.episodes[0], ev.episodes[2]):  # 0.1 x lane share + 0.4 x speed share, a step
+        assert 0.3 * e.extras["rightmost_top_steps"] < e.reward <= 0.5 * 50
 
 
 def test_envs_show_prints_the_signature(capsys):
@@ -175,6 +190,7 @@ def test_envs_show_prints_the_signature(capsys):
     ("vehicles=2.5", "must be an integer"),
     ("speed=3", "unknown env arg 'speed'"),
     ("ttc=inf", "ttc=inf is out of range"),
+    ("reward=speed", "must be one of: rightmost, highway-env"),
 ])
 def test_bad_env_args_exit_2_with_one_clear_line(arg, message, capsys):
     assert main(["envs", "--show", "highway", "--env-arg", arg]) == 2
@@ -243,7 +259,7 @@ def test_render_draws_highway_envs_frames_quietly(tmp_path):
     env = {k: v for k, v in os.environ.items() if k not in ("XDG_RUNTIME_DIR", "SDL_AUDIODRIVER")}
     gif = tmp_path / "drive.gif"
     done = subprocess.run(
-        [sys.executable, "-m", "pbrlang", "run", str(Path(__file__).parent / "highway_hand.pbr"), "--env", "highway-fast",
+        [sys.executable, "-m", "pbrlang", "run", str(HAND), "--env", "highway-fast",
          "--env-arg", "vehicles=5", "--seed", "0", "--horizon", "3", "--render", str(gif)],
         capture_output=True, text=True, env=env, timeout=120)
     assert done.returncode == 0, done.stderr

@@ -26,6 +26,28 @@ def _results(tmp_path):
     return bench, speed
 
 
+def _ceiling(tmp_path):
+    path = tmp_path / "ceiling.json"
+    row = lambda setting, lit, env, crash: {  # noqa: E731
+        "program": "benchmarks/highway_hand/pass-left.pbr", "setting": setting, "env": "highway-fast", "env_args": {},
+        "seeds": 200, "rightmost": {"mean": lit, "std": 1.0, "wall_s": 1.0},
+        "highway-env": {"mean": env, "std": 1.0, "wall_s": 1.0}, "crash_rate": crash}
+    path.write_text(json.dumps({"kind": "ceiling", "settings": {"seeds": 200}, "command": "benchmarks/highway_ceiling.py",
+                                "rows": [row("3 lanes", 5.5, 9.0, 0.25), row("4 lanes", 10.5, 15.2, 0.075)],
+                                "machine": "m", "date": "d"}))
+    return path
+
+
+def test_the_page_reports_what_hand_written_programs_reach(tmp_path):
+    bench, _ = _results(tmp_path)
+    page = tmp_path / "page.md"
+    assert main(["bench", "highway", "--from", str(bench), "--from", str(_ceiling(tmp_path)), "--page", str(page)]) == 0
+    text = page.read_text()
+    assert "| 3 lanes | 5.50 | 9.00 | 25.0% |" in text and "| 4 lanes | 10.50 | 15.20 | 7.5% |" in text
+    assert "The best earns 10.50 of the paper's text's reward (8.50 short of 19) and 15.20 of highway-env's" in text
+    assert f"--from {bench} --from {tmp_path / 'ceiling.json'}" in text
+
+
 def test_the_page_reports_accumulated_reward_crash_rate_and_speed(tmp_path, capsys):
     bench, speed = _results(tmp_path)
     page = tmp_path / "page.md"

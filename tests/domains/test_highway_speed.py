@@ -17,12 +17,13 @@ from pbrlang.domains.base import make  # noqa: E402
 from pbrlang.domains.highway.fastroad import FastRoad  # noqa: E402
 
 
-@pytest.mark.parametrize("env_id, stock, vehicles, seeds", [
-    ("highway-fast", "highway-fast-v0", 20, range(4)),
-    ("highway", "highway-v0", 12, range(2)),
+@pytest.mark.parametrize("env_id, stock, vehicles, seeds, reward_kind", [
+    ("highway-fast", "highway-fast-v0", 20, range(4), "rightmost"),
+    ("highway", "highway-v0", 12, range(2), "rightmost"),
+    ("highway-fast", "highway-fast-v0", 30, range(4, 7), "highway-env"),
 ])
-def test_trajectories_equal_the_unmodified_env(env_id, stock, vehicles, seeds):
-    d = make(env_id, vehicles=vehicles)
+def test_trajectories_equal_the_unmodified_env(env_id, stock, vehicles, seeds, reward_kind):
+    d = make(env_id, vehicles=vehicles, reward=reward_kind)
     for seed in seeds:
         ref = gymnasium.make(stock, config=dict(d.config)).unwrapped
         ref.reset(seed=seed)
@@ -32,7 +33,7 @@ def test_trajectories_equal_the_unmodified_env(env_id, stock, vehicles, seeds):
         for _ in range(8):
             action = rng.randrange(5)
             reward = w.step(action)
-            ref.step(action)
+            _, ref_reward, *_ = ref.step(action)
             assert len(w.env.road.vehicles) == len(ref.road.vehicles)
             for mine, theirs in zip(w.env.road.vehicles, ref.road.vehicles):
                 assert np.array_equal(mine.position, theirs.position)
@@ -41,7 +42,7 @@ def test_trajectories_equal_the_unmodified_env(env_id, stock, vehicles, seeds):
             assert w.done == ref.vehicle.crashed
             rewarded = ref.vehicle.target_lane_index[2] == d.config.get("lanes_count", ref.config["lanes_count"]) - 1 \
                 and ref.vehicle.speed_index == 2 and not ref.vehicle.crashed
-            assert reward == (1.0 if rewarded else 0.0)
+            assert reward == (ref_reward if reward_kind == "highway-env" else 1.0 if rewarded else 0.0)
             if w.done:
                 break
 

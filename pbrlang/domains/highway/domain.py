@@ -33,6 +33,10 @@ class Arg:
     high: float
 
     def parse(self, name: str, value: Any):
+        if self.kind is str:
+            if value not in REWARDS:
+                raise BadEnvArg(f"env arg {name}={value!r} must be one of: {', '.join(REWARDS)}")
+            return value
         ok = isinstance(value, (int, float)) and not isinstance(value, bool)
         if self.kind is int and not isinstance(value, int):
             ok = False
@@ -43,6 +47,13 @@ class Arg:
         return self.kind(value)
 
 
+REWARDS = ("rightmost", "highway-env")
+"""The two readings of the paper's reward (docs/domains/highway.md#episode-and-reward):
+``rightmost``, its text's (1 a step in the right-most lane at the top speed set-point),
+and ``highway-env``, highway-env's own reward terms unnormalized (right-lane 0.1 scaled by
+the lane, speed 0.4 scaled over 20..30 m/s, -1 on a collision), which its Table 3
+numbers fit."""
+
 ARGS = {  # docs/domains/highway.md says what each means
     "lanes": Arg("lanes_count", int, 1, 10),
     "vehicles": Arg("vehicles_count", int, 0, 200),
@@ -50,6 +61,7 @@ ARGS = {  # docs/domains/highway.md says what each means
     "ttc": Arg("", float, 0.1, 60.0),
     "margin": Arg("", float, 0.0, 100.0),
     "step_reward": Arg("", float, 0.001, 1.0),
+    "reward": Arg("", str, 0, 0),
 }
 STOCK = {"highway": "highway-v0", "highway-fast": "highway-fast-v0"}
 
@@ -57,7 +69,8 @@ STOCK = {"highway": "highway-v0", "highway-fast": "highway-fast-v0"}
 class Highway(Domain):
     """highway-env: drive fast in the right-most lane without crashing (paper §5.3).
     Reward 1 per policy step with the target lane the right-most one and the speed
-    set-point the top one (30 m/s); a collision ends the episode. Each skill is one
+    set-point the top one (30 m/s), or with ``reward=highway-env`` highway-env's own
+    reward terms; a collision ends the episode. Each skill is one
     of highway-env's meta-actions, one policy step (1 s) of its controllers.
     A clearance predicate holds when no car in that lane has a time-to-collision
     with the ego car under the ttc threshold (docs/domains/highway.md)."""
@@ -75,9 +88,13 @@ class Highway(Domain):
         self.ttc = values.pop("ttc", 3.0)
         self.margin = values.pop("margin", 5.0)
         self.step_reward = values.pop("step_reward", 1.0)
-        """What a rewarded step earns: 1.0, or 1/50 for a search whose threshold (at
-        most 1) is a fraction of the horizon's reward (tasks/highway/highway.toml)."""
+        """What a rewarded step earns (``rightmost``) or the factor on highway-env's reward:
+        1.0, or 1/50 for a search whose threshold (at most 1) is a fraction of the horizon's
+        reward (tasks/highway/highway.toml)."""
+        self.reward = values.pop("reward", "rightmost")
         self.config = {ARGS[k].key: v for k, v in values.items()}
+        if self.reward == "highway-env":
+            self.config["normalize_reward"] = False
         self._env = _make_env(stock, self.config)
         self._starts: dict[int, HighwayWorld] = {}
 
@@ -89,7 +106,8 @@ class Highway(Domain):
             _speed_up(env)
             if len(self._starts) >= self.CACHE:
                 self._starts.pop(next(iter(self._starts)))
-            start = self._starts[seed] = HighwayWorld(copy.deepcopy(env), self.ttc, self.margin, self.step_reward)
+            start = self._starts[seed] = HighwayWorld(copy.deepcopy(env), self.ttc, self.margin, self.step_reward,
+                                                          self.reward == "highway-env")
         return start.copy()
 
     def predicate(self, name: str) -> Callable[..., bool]:
@@ -101,7 +119,7 @@ class Highway(Domain):
     observation_high = 254
 
     def episode_extras(self, world: HighwayWorld) -> dict[str, float]:
-        return {"crashed": float(world.crashed)}
+        return {"crashed": float(world.crashed), "rightmost_top_steps": float(world.rightmost_top)}
 
     def is_success(self, world: HighwayWorld, total_reward: float) -> bool:
         """No crash (there is no goal: the reward is the measure)."""
@@ -118,7 +136,7 @@ class Highway(Domain):
         return (f"{inspect.cleandoc(self.__doc__ or '')}\n"
                 f"{cfg['lanes_count']} lanes, {cfg['vehicles_count']} other vehicles, density "
                 f"{cfg['vehicles_density']}, ttc {self.ttc} s, margin {self.margin} m, {cfg['simulation_frequency']} simulation frames "
-                "per policy step.")
+                f"per policy step, reward {self.reward}.")
 
 
 def _make_env(stock: str, config: dict):

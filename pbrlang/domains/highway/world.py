@@ -23,20 +23,27 @@ LANE_LEFT, IDLE, LANE_RIGHT, FASTER, SLOWER = range(5)
 class HighwayWorld:
     """highway-env's environment object plus the episode's bookkeeping."""
 
-    __slots__ = ("env", "ttc", "margin", "step_reward", "done", "crashed", "sim_steps", "policy_steps")
+    __slots__ = ("env", "ttc", "margin", "step_reward", "env_reward", "done", "crashed", "sim_steps", "policy_steps",
+                 "rightmost_top")
 
-    def __init__(self, env, ttc: float, margin: float = 5.0, step_reward: float = 1.0):
+    def __init__(self, env, ttc: float, margin: float = 5.0, step_reward: float = 1.0, env_reward: bool = False):
         self.env = env
         self.ttc = ttc
         """The time-to-collision threshold of the clearance predicates [s]."""
         self.margin = margin
         """The gap counted as touching in a time-to-collision [m]."""
         self.step_reward = step_reward
+        self.env_reward = env_reward
+        """Whether a step earns highway-env's own reward (its ``_reward``, the env's config
+        unnormalized) rather than 1 in the right-most lane at the top speed set-point."""
         self.done = False
         self.crashed = False
         self.sim_steps = 0
         """Simulation frames since reset (``simulation_frequency`` per second)."""
         self.policy_steps = 0
+        self.rightmost_top = 0
+        """Steps ended in the right-most lane at the top speed set-point without a crash:
+        the paper's text's reward, counted under either reward."""
 
     def copy(self) -> "HighwayWorld":
         """An exact, independent copy: highway-env's own ``__deepcopy__`` of the env
@@ -46,8 +53,9 @@ class HighwayWorld:
         memo = {id(env.road.network): env.road.network, id(env.config): env.config}
         new = object.__new__(HighwayWorld)
         new.env = copy.deepcopy(env, memo)
-        new.ttc, new.margin, new.step_reward, new.done, new.crashed = self.ttc, self.margin, self.step_reward, self.done, self.crashed
-        new.sim_steps, new.policy_steps = self.sim_steps, self.policy_steps
+        new.ttc, new.margin, new.step_reward, new.env_reward = self.ttc, self.margin, self.step_reward, self.env_reward
+        new.done, new.crashed = self.done, self.crashed
+        new.sim_steps, new.policy_steps, new.rightmost_top = self.sim_steps, self.policy_steps, self.rightmost_top
         return new
 
     @property
@@ -63,10 +71,12 @@ class HighwayWorld:
         self.sim_steps += env.steps - before
         self.policy_steps += 1
         ego = env.vehicle
-        if ego.crashed:
-            self.crashed = self.done = True
-            return 0.0
-        return self.step_reward if on_rightmost_lane(ego) and at_top_speed(ego) else 0.0
+        rewarded = not ego.crashed and on_rightmost_lane(ego) and at_top_speed(ego)
+        self.rightmost_top += rewarded
+        self.crashed = self.done = bool(ego.crashed)
+        if self.env_reward:
+            return self.step_reward * float(env._reward(action))
+        return self.step_reward if rewarded else 0.0
 
     def observation(self) -> np.ndarray:
         """highway-env's Kinematics observation (presence, x, y, vx, vy of the ego car and
@@ -82,7 +92,7 @@ class HighwayWorld:
             rows.append((float(v.position[0]), float(v.position[1]), float(v.heading), float(v.speed),
                          v.lane_index, getattr(v, "target_lane_index", None),
                          float(getattr(v, "target_speed", 0.0)), bool(v.crashed)))
-        return (tuple(rows), self.done, self.sim_steps, self.policy_steps)
+        return (tuple(rows), self.done, self.sim_steps, self.policy_steps, self.rightmost_top)
 
 
 def lanes(vehicle) -> int:
