@@ -4,7 +4,8 @@
   :mod:`pbrlang.rl.networks` for a grid state, an MLP for a vector state;
 * ``ppo-abs`` (DRL-abs): sb3-contrib's RecurrentPPO with an LSTM policy on α(σ).
 
-Both act with the task's skills through :class:`pbrlang.rl.env.TaskEnv` and are
+Both act with the task's skills through :class:`pbrlang.rl.env.TaskEnv` -- trained on
+``--workers`` of them side by side in one :class:`pbrlang.rl.vecenv.TaskVecEnv` -- and are
 evaluated as a synthesized program is: the deterministic policy on seeds
 ``0..eval_seeds-1``, one :class:`~pbrlang.runtime.evaluate.EpisodeResult` per seed.
 Importing this module imports torch: check :func:`pbrlang.rl.extra.require` first.
@@ -15,7 +16,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import signal
 import statistics
 import time
 import zipfile
@@ -30,11 +30,10 @@ import torch
 from sb3_contrib import RecurrentPPO
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback
-from stable_baselines3.common.env_util import make_vec_env
-from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
 from pbrlang.rl.env import TaskEnv
 from pbrlang.rl.networks import HEADS, ChannelsFirst, GridCNN
+from pbrlang.rl.vecenv import TaskVecEnv
 from pbrlang.runtime.evaluate import EpisodeResult, Evaluation
 from pbrlang.runtime.outcome import Status
 
@@ -71,13 +70,13 @@ def make_env(task: str, observation: str, **env_args: Any) -> gym.Env:
     return env
 
 
-def _worker_env(**kwargs: Any) -> gym.Env:
-    """:func:`make_env` in a worker process of a vectorised env, deaf to SIGINT and SIGTERM:
-    a Ctrl-C reaches the whole process group, and the main process alone stops the run
-    (it saves the model, then closes the workers)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)
-    return make_env(**kwargs)
+def make_vec(task: str, observation: str, n_envs: int, seed: int, **env_args: Any) -> TaskVecEnv:
+    """The ``n_envs`` envs a baseline trains on, in one process: what
+    ``make_vec_env(make_env, n_envs, seed)`` gives, step for step, without its per-env
+    wrappers (:mod:`pbrlang.rl.vecenv`)."""
+    env = TaskVecEnv(task, n_envs, observation, channels_first=True, **env_args)
+    env.seed(seed)
+    return env
 
 
 def rollout_steps(timesteps: int, workers: int) -> int:
@@ -149,11 +148,7 @@ def train(method: str, task: str, timesteps: int, seed: int, workers: int, time_
     torch.set_num_threads(THREADS)
     observation = METHODS[method].observation
     args = dict(env_args or {})
-    factory, vec_cls, vec_kwargs = make_env, DummyVecEnv, None
-    if workers > 1:
-        factory, vec_cls, vec_kwargs = _worker_env, SubprocVecEnv, {"start_method": "forkserver"}
-    env = make_vec_env(factory, n_envs=workers, seed=seed, vec_env_cls=vec_cls, vec_env_kwargs=vec_kwargs,
-                       env_kwargs={"task": task, "observation": observation, **args})
+    env = make_vec(task, observation, workers, seed, **args)
     n_steps = rollout_steps(timesteps, workers)
     model = build(method, env, seed, n_steps)
     start = time.perf_counter()

@@ -8,6 +8,9 @@ is a copy, but of an array that is already there:
 * ``abs``: one array per bit pattern of α(σ) (a task has few), copied;
 * ``raw`` on Karel: the tensor updated in place where the step changed the world, copied;
 * ``raw`` elsewhere: the domain's :meth:`~pbrlang.domains.base.Domain.observation`.
+
+The ``*Rows`` classes write the same values into the rows of one ``(N, ...)`` array for
+:class:`pbrlang.rl.vecenv.TaskVecEnv`, which copies the whole array once per step.
 """
 
 from __future__ import annotations
@@ -58,16 +61,19 @@ class DomainObserver:
 class KarelObserver:
     """LEAPS's ``H x W x 16`` Karel tensor, the values of :meth:`KarelWorld.observation`,
     kept up to date in place: a step touches the agent's old and new cell (a marker change
-    elsewhere, or a door opening, rebuilds the grid)."""
+    elsewhere, or a door opening, rebuilds the grid).  ``out``, an ``H x W x 16`` view
+    (of any dtype and strides, e.g. a channels-first row of a batch), is written instead
+    of an array of its own."""
 
-    def __init__(self, channels: int):
-        self.channels = channels
+    def __init__(self, channels: int, out: np.ndarray | None = None):
+        self.channels, self.out = channels, out
 
     def reset(self, world: Any) -> np.ndarray:
         h, w = world.height, world.width
         self.walls, self.markers = bytearray(world.walls), bytearray(world.markers)
-        self.current = np.zeros((h, w, self.channels), dtype=np.uint8)
-        self.cells = self.current.reshape(h * w, self.channels)
+        self.current = np.empty((h, w, self.channels), dtype=np.uint8) if self.out is None else self.out
+        self.current[...] = 0
+        self.cells = np.reshape(self.current, (h * w, self.channels), copy=False)  # raises rather than copy
         self._grid()
         self.pos, self.dir = world.pos, world.dir
         self.cells[self.pos, self.dir] = 1
@@ -80,6 +86,10 @@ class KarelObserver:
         cells[:, 4] = np.frombuffer(self.walls, dtype=np.uint8)
 
     def __call__(self, world: Any) -> np.ndarray:
+        self.update(world)
+        return self.current.copy()
+
+    def update(self, world: Any) -> None:
         pos, d, markers, cells = world.pos, world.dir, world.markers, self.cells
         if markers[pos] != self.markers[pos]:  # a pick-up or put, on the agent's cell
             cells[pos, 5 + self.markers[pos]] = 0
@@ -92,7 +102,6 @@ class KarelObserver:
             cells[self.pos, self.dir] = 0
             cells[pos, d] = 1
             self.pos, self.dir = pos, d
-        return self.current.copy()
 
 
 def raw_observer(domain: Domain, world: Any):
@@ -103,3 +112,58 @@ def raw_observer(domain: Domain, world: Any):
             and type(world).observation is KarelWorld.observation):
         return KarelObserver(NUM_CHANNELS)
     return DomainObserver(domain)
+
+
+class AbsRows:
+    """α(σ)'s bits of N worlds into the rows of an ``(N, k)`` array, all in one numpy
+    operation per step rather than a row copy per world."""
+
+    def __init__(self, alpha: Callable[[Any], int], bits: list[int], out: np.ndarray):
+        self.alpha, self.out = alpha, out
+        self.dtype = object if max(bits, default=0) > 62 else np.int64  # wider keys: Python ints
+        self.shifts = np.array(bits, dtype=self.dtype)
+
+    def write(self, i: int, world: Any) -> None:
+        self.out[i] = np.array(self.alpha(world), dtype=self.dtype) >> self.shifts & 1
+
+    def update(self, worlds: list) -> None:
+        keys = np.array(list(map(self.alpha, worlds)), dtype=self.dtype)
+        self.out[:] = keys[:, None] >> self.shifts & 1
+
+
+class KarelRows:
+    """A :class:`KarelObserver` per world, each on its own row."""
+
+    def __init__(self, channels: int, rows: list[np.ndarray]):
+        self.observers = [KarelObserver(channels, row) for row in rows]
+
+    def write(self, i: int, world: Any) -> None:
+        self.observers[i].reset(world)
+
+    def update(self, worlds: list) -> None:
+        for observer, world in zip(self.observers, worlds):
+            observer.update(world)
+
+
+class DomainRows:
+    """The domain's state tensor of each world, written into its row."""
+
+    def __init__(self, domain: Domain, rows: list[np.ndarray]):
+        self.domain, self.rows = domain, rows
+
+    def write(self, i: int, world: Any) -> None:
+        self.rows[i][...] = np.asarray(self.domain.observation(world))
+
+    def update(self, worlds: list) -> None:
+        for i, world in enumerate(worlds):
+            self.write(i, world)
+
+
+def rows_observer(observer: Any, domain: Domain, out: np.ndarray, rows: list[np.ndarray]):
+    """The batch form of a TaskEnv's ``observer``: ``out`` is the ``(N, ...)`` array, ``rows``
+    its rows in the observer's own layout (``H x W x C`` views of a channels-first batch)."""
+    if isinstance(observer, AbsObserver):
+        return AbsRows(observer.alpha, observer.bits, out)
+    if isinstance(observer, KarelObserver):
+        return KarelRows(observer.channels, rows)
+    return DomainRows(domain, rows)
