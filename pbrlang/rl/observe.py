@@ -60,48 +60,20 @@ class DomainObserver:
 
 class KarelObserver:
     """LEAPS's ``H x W x 16`` Karel tensor, the values of :meth:`KarelWorld.observation`,
-    kept up to date in place: a step touches the agent's old and new cell (a marker change
-    elsewhere, or a door opening, rebuilds the grid).  ``out``, an ``H x W x 16`` view
-    (of any dtype and strides, e.g. a channels-first row of a batch), is written instead
-    of an array of its own."""
+    kept up to date in place by a :class:`KarelRows` of one row."""
 
-    def __init__(self, channels: int, out: np.ndarray | None = None):
-        self.channels, self.out = channels, out
+    def __init__(self, channels: int):
+        self.channels = channels
 
     def reset(self, world: Any) -> np.ndarray:
-        h, w = world.height, world.width
-        self.walls, self.markers = bytearray(world.walls), bytearray(world.markers)
-        self.current = np.empty((h, w, self.channels), dtype=np.uint8) if self.out is None else self.out
-        self.current[...] = 0
-        self.cells = np.reshape(self.current, (h * w, self.channels), copy=False)  # raises rather than copy
-        self._grid()
-        self.pos, self.dir = world.pos, world.dir
-        self.cells[self.pos, self.dir] = 1
-        return self.current.copy()
-
-    def _grid(self) -> None:
-        cells, n = self.cells, len(self.cells)
-        cells[:, 4:] = 0
-        cells[np.arange(n), 5 + np.frombuffer(self.markers, dtype=np.uint8)] = 1
-        cells[:, 4] = np.frombuffer(self.walls, dtype=np.uint8)
+        self.batch = np.empty((1, world.height, world.width, self.channels), dtype=np.uint8)
+        self.rows = KarelRows(self.channels, self.batch, list(self.batch))
+        self.rows.write(0, world)
+        return self.batch[0].copy()
 
     def __call__(self, world: Any) -> np.ndarray:
-        self.update(world)
-        return self.current.copy()
-
-    def update(self, world: Any) -> None:
-        pos, d, markers, cells = world.pos, world.dir, world.markers, self.cells
-        if markers[pos] != self.markers[pos]:  # a pick-up or put, on the agent's cell
-            cells[pos, 5 + self.markers[pos]] = 0
-            cells[pos, 5 + markers[pos]] = 1
-            self.markers[pos] = markers[pos]
-        if markers != self.markers or world.walls != self.walls:
-            self.markers[:], self.walls[:] = markers, world.walls
-            self._grid()
-        if pos != self.pos or d != self.dir:
-            cells[self.pos, self.dir] = 0
-            cells[pos, d] = 1
-            self.pos, self.dir = pos, d
+        self.rows.update((world,))
+        return self.batch[0].copy()
 
 
 def raw_observer(domain: Domain, world: Any):
@@ -132,17 +104,58 @@ class AbsRows:
 
 
 class KarelRows:
-    """A :class:`KarelObserver` per world, each on its own row."""
+    """Karel tensors of N worlds, each kept up to date in its row: a step touches the agent's
+    old and new cell (a marker change elsewhere, or a door opening, rebuilds that grid).
 
-    def __init__(self, channels: int, rows: list[np.ndarray]):
-        self.observers = [KarelObserver(channels, row) for row in rows]
+    ``out`` is the contiguous ``(N, ...)`` array, ``rows`` its rows as ``H x W x 16`` views
+    (channels last or first, any dtype).  One entry is set through a flat memoryview at a
+    computed index, and one loop does all rows: a numpy ``cells[p, c] = 1`` and a method call
+    per world cost more than the skill call (measured)."""
+
+    def __init__(self, channels: int, out: np.ndarray, rows: list[np.ndarray]):
+        h, w, c = rows[0].shape
+        size = out.itemsize
+        self.flat = memoryview(np.reshape(out, -1, copy=False))  # raises rather than copy
+        self.base = [(row.ctypes.data - out.ctypes.data) // size for row in rows]
+        self.stride = rows[0].strides[1] // size
+        """From one cell to the next in the flat array (a row of cells is W of them)."""
+        self.channel = [k * rows[0].strides[2] // size for k in range(c)]
+        self.cells = [np.reshape(row, (h * w, c), copy=False) for row in rows]
+        self.markers = [bytearray()] * len(rows)
+        self.walls = [bytearray()] * len(rows)
+        self.agent = [0] * len(rows)
+        """The flat index of each world's agent entry (its cell, its heading's channel)."""
 
     def write(self, i: int, world: Any) -> None:
-        self.observers[i].reset(world)
+        self.markers[i], self.walls[i] = bytearray(world.markers), bytearray(world.walls)
+        self.cells[i][:, :4] = 0
+        self._grid(i)
+        self.agent[i] = agent = self.base[i] + world.pos * self.stride + self.channel[world.dir]
+        self.flat[agent] = 1
 
-    def update(self, worlds: list) -> None:
-        for observer, world in zip(self.observers, worlds):
-            observer.update(world)
+    def _grid(self, i: int) -> None:
+        cells = self.cells[i]
+        cells[:, 4:] = 0
+        cells[np.arange(len(cells)), 5 + np.frombuffer(self.markers[i], dtype=np.uint8)] = 1
+        cells[:, 4] = np.frombuffer(self.walls[i], dtype=np.uint8)
+
+    def update(self, worlds) -> None:
+        flat, base, stride, channel, agents = self.flat, self.base, self.stride, self.channel, self.agent
+        for i, world in enumerate(worlds):
+            pos, markers, known = world.pos, world.markers, self.markers[i]
+            at = base[i] + pos * stride
+            if markers[pos] != known[pos]:  # a pick-up or put, on the agent's cell
+                flat[at + channel[5 + known[pos]]] = 0
+                flat[at + channel[5 + markers[pos]]] = 1
+                known[pos] = markers[pos]
+            if markers != known or world.walls != self.walls[i]:
+                known[:], self.walls[i][:] = markers, world.walls
+                self._grid(i)
+            agent = at + channel[world.dir]
+            if agent != agents[i]:
+                flat[agents[i]] = 0
+                flat[agent] = 1
+                agents[i] = agent
 
 
 class DomainRows:
@@ -165,5 +178,5 @@ def rows_observer(observer: Any, domain: Domain, out: np.ndarray, rows: list[np.
     if isinstance(observer, AbsObserver):
         return AbsRows(observer.alpha, observer.bits, out)
     if isinstance(observer, KarelObserver):
-        return KarelRows(observer.channels, rows)
+        return KarelRows(observer.channels, out, rows)
     return DomainRows(domain, rows)

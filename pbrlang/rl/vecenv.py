@@ -53,6 +53,8 @@ class TaskVecEnv(VecEnv):
         self._rngs: list[np.random.Generator | None] = [None] * n_envs
         self.worlds: list[Any] = [None] * n_envs
         self.seeds, self.steps, self.totals = [0] * n_envs, [0] * n_envs, [0.0] * n_envs
+        self._blank: list[dict[str, Any]] = [{}] * n_envs
+        """Each env's info of this episode before its first step, copied for every step's."""
         self.t_start = time.time()
         self._actions: list[int] = []
 
@@ -68,6 +70,8 @@ class TaskVecEnv(VecEnv):
         self._rows.write(i, world)
         self.reset_infos[i] = {"seed": episode, "steps": 0, "return": 0.0,
                                "is_success": self.env.domain.is_success(world, 0.0)}
+        self._blank[i] = {"seed": episode, "steps": 0, "return": 0.0, "is_success": False,
+                          "TimeLimit.truncated": False}
 
     def reset(self) -> np.ndarray:
         for i in range(self.num_envs):
@@ -80,7 +84,7 @@ class TaskVecEnv(VecEnv):
         self._actions = np.asarray(actions).reshape(self.num_envs).tolist()
 
     def step_wait(self):
-        worlds, seeds, steps, totals, skills = self.worlds, self.seeds, self.steps, self.totals, self._skills
+        worlds, steps, totals, skills, blank = self.worlds, self.steps, self.totals, self._skills, self._blank
         horizon, threshold, is_success = self.env.horizon, self._threshold, self.env.domain.is_success
         rewards, dones, infos = [], [], []
         for i, a in enumerate(self._actions):
@@ -89,23 +93,26 @@ class TaskVecEnv(VecEnv):
             reward = float(f(world, *args))
             steps[i] = n = steps[i] + 1
             totals[i] = total = totals[i] + reward
-            terminated = bool(world.done)
-            truncated = not terminated and n >= horizon
-            info = {"seed": seeds[i], "steps": n, "return": total,
-                    "is_success": total >= threshold if threshold is not None else is_success(world, total),
-                    "TimeLimit.truncated": truncated}
-            if terminated or truncated:
+            info = blank[i].copy()  # cheaper than a dict display of five keys
+            info["steps"], info["return"] = n, total
+            success = total >= threshold if threshold is not None else is_success(world, total)
+            if success:
+                info["is_success"] = success
+            done = world.done or n >= horizon
+            if done:
                 self._end(i, world, info)
             rewards.append(reward)
-            dones.append(terminated or truncated)
+            dones.append(done)
             infos.append(info)
         self._rows.update(worlds)
-        return self.obs.copy(), np.array(rewards, dtype=np.float32), np.array(dones), infos
+        return self.obs.copy(), np.array(rewards, dtype=np.float32), np.array(dones, dtype=bool), infos
 
     def _end(self, i: int, world: Any, info: dict[str, Any]) -> None:
-        """Monitor's record and the last observation into ``info``, then the next episode."""
+        """Truncation, Monitor's record and the last observation into ``info``, then the next episode."""
+        del info["TimeLimit.truncated"]  # after "episode", in DummyVecEnv's order
         info["episode"] = {"r": round(info["return"], 6), "l": info["steps"],
                            "t": round(time.time() - self.t_start, 6)}
+        info["TimeLimit.truncated"] = not world.done
         self._rows.write(i, world)
         info["terminal_observation"] = self.obs[i].copy()
         self._start(i, None)
