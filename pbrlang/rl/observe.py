@@ -60,20 +60,42 @@ class DomainObserver:
 
 class KarelObserver:
     """LEAPS's ``H x W x 16`` Karel tensor, the values of :meth:`KarelWorld.observation`,
-    kept up to date in place by a :class:`KarelRows` of one row."""
+    kept up to date in place: a step touches the agent's old and new cell (a marker change
+    elsewhere, or a door opening, rebuilds the grid)."""
 
     def __init__(self, channels: int):
         self.channels = channels
 
     def reset(self, world: Any) -> np.ndarray:
-        self.batch = np.empty((1, world.height, world.width, self.channels), dtype=np.uint8)
-        self.rows = KarelRows(self.channels, self.batch, list(self.batch))
-        self.rows.write(0, world)
-        return self.batch[0].copy()
+        h, w = world.height, world.width
+        self.walls, self.markers = bytearray(world.walls), bytearray(world.markers)
+        self.current = np.zeros((h, w, self.channels), dtype=np.uint8)
+        self.cells = self.current.reshape(h * w, self.channels)
+        self._grid()
+        self.pos, self.dir = world.pos, world.dir
+        self.cells[self.pos, self.dir] = 1
+        return self.current.copy()
+
+    def _grid(self) -> None:
+        cells, n = self.cells, len(self.cells)
+        cells[:, 4:] = 0
+        cells[np.arange(n), 5 + np.frombuffer(self.markers, dtype=np.uint8)] = 1
+        cells[:, 4] = np.frombuffer(self.walls, dtype=np.uint8)
 
     def __call__(self, world: Any) -> np.ndarray:
-        self.rows.update((world,))
-        return self.batch[0].copy()
+        pos, d, markers, cells = world.pos, world.dir, world.markers, self.cells
+        if markers[pos] != self.markers[pos]:  # a pick-up or put, on the agent's cell
+            cells[pos, 5 + self.markers[pos]] = 0
+            cells[pos, 5 + markers[pos]] = 1
+            self.markers[pos] = markers[pos]
+        if markers != self.markers or world.walls != self.walls:
+            self.markers[:], self.walls[:] = markers, world.walls
+            self._grid()
+        if pos != self.pos or d != self.dir:
+            cells[self.pos, self.dir] = 0
+            cells[pos, d] = 1
+            self.pos, self.dir = pos, d
+        return self.current.copy()
 
 
 def raw_observer(domain: Domain, world: Any):
@@ -104,8 +126,9 @@ class AbsRows:
 
 
 class KarelRows:
-    """Karel tensors of N worlds, each kept up to date in its row: a step touches the agent's
-    old and new cell (a marker change elsewhere, or a door opening, rebuilds that grid).
+    """Karel tensors of N worlds, each kept up to date in its row by :class:`KarelObserver`'s
+    rule: a step touches the agent's old and new cell (a marker change elsewhere, or a door
+    opening, rebuilds that grid).
 
     ``out`` is the contiguous ``(N, ...)`` array, ``rows`` its rows as ``H x W x 16`` views
     (channels last or first, any dtype).  One entry is set through a flat memoryview at a
@@ -144,12 +167,16 @@ class KarelRows:
         for i, world in enumerate(worlds):
             pos, markers, known = world.pos, world.markers, self.markers[i]
             at = base[i] + pos * stride
-            if markers[pos] != known[pos]:  # a pick-up or put, on the agent's cell
-                flat[at + channel[5 + known[pos]]] = 0
-                flat[at + channel[5 + markers[pos]]] = 1
-                known[pos] = markers[pos]
-            if markers != known or world.walls != self.walls[i]:
-                known[:], self.walls[i][:] = markers, world.walls
+            if markers != known:
+                if markers[pos] != known[pos]:  # a pick-up or put, on the agent's cell
+                    flat[at + channel[5 + known[pos]]] = 0
+                    flat[at + channel[5 + markers[pos]]] = 1
+                    known[pos] = markers[pos]
+                if markers != known:
+                    known[:] = markers
+                    self._grid(i)
+            if world.walls != self.walls[i]:
+                self.walls[i][:] = world.walls
                 self._grid(i)
             agent = at + channel[world.dir]
             if agent != agents[i]:
