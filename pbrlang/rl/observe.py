@@ -10,7 +10,9 @@ is a copy, but of an array that is already there:
 * ``raw`` elsewhere: the domain's :meth:`~pbrlang.domains.base.Domain.observation`.
 
 The ``*Rows`` classes write the same values into the rows of one ``(N, ...)`` array for
-:class:`pbrlang.rl.vecenv.TaskVecEnv`, which copies the whole array once per step.
+:class:`pbrlang.rl.vecenv.TaskVecEnv`, which copies the whole array once per step:
+``write(i, world)`` makes row ``i`` anew, ``update(worlds, first)`` brings rows
+``first, first + 1, ...`` up to date after a step of those worlds.
 """
 
 from __future__ import annotations
@@ -120,9 +122,9 @@ class AbsRows:
     def write(self, i: int, world: Any) -> None:
         self.out[i] = np.array(self.alpha(world), dtype=self.dtype) >> self.shifts & 1
 
-    def update(self, worlds: list) -> None:
+    def update(self, worlds: list, first: int = 0) -> None:
         keys = np.array(list(map(self.alpha, worlds)), dtype=self.dtype)
-        self.out[:] = keys[:, None] >> self.shifts & 1
+        self.out[first:first + len(worlds)] = keys[:, None] >> self.shifts & 1
 
 
 class KarelRows:
@@ -162,9 +164,9 @@ class KarelRows:
         cells[np.arange(len(cells)), 5 + np.frombuffer(self.markers[i], dtype=np.uint8)] = 1
         cells[:, 4] = np.frombuffer(self.walls[i], dtype=np.uint8)
 
-    def update(self, worlds) -> None:
+    def update(self, worlds: list, first: int = 0) -> None:
         flat, base, stride, channel, agents = self.flat, self.base, self.stride, self.channel, self.agent
-        for i, world in enumerate(worlds):
+        for i, world in enumerate(worlds, first):
             pos, markers, known = world.pos, world.markers, self.markers[i]
             at = base[i] + pos * stride
             if markers != known:
@@ -194,8 +196,8 @@ class DomainRows:
     def write(self, i: int, world: Any) -> None:
         self.rows[i][...] = np.asarray(self.domain.observation(world))
 
-    def update(self, worlds: list) -> None:
-        for i, world in enumerate(worlds):
+    def update(self, worlds: list, first: int = 0) -> None:
+        for i, world in enumerate(worlds, first):
             self.write(i, world)
 
 

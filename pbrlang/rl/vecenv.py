@@ -113,7 +113,7 @@ class TaskVecEnv(VecEnv):
         info["episode"] = {"r": round(info["return"], 6), "l": info["steps"],
                            "t": round(time.time() - self.t_start, 6)}
         info["TimeLimit.truncated"] = not world.done
-        self._rows.write(i, world)
+        self._rows.update([world], i)
         info["terminal_observation"] = self.obs[i].copy()
         self._start(i, None)
 
