@@ -1076,7 +1076,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="evaluation seeds (default: karel 1000, minigrid 5000; interpreter: episodes per task, 1000)")
     b.add_argument("--budget", type=float, metavar="S",
                    help="time budget per run in seconds (default: karel 600, minigrid each task file's)")
-    b.add_argument("--workers", type=int, metavar="N", help="worker processes per run (default: the machine's cores)")
+    b.add_argument("--workers", type=int, metavar="N",
+                   help="worker processes per run; drl and drl-abs: envs side by side (default: the machine's cores)")
     b.add_argument("--out", default="out/bench", metavar="DIR", help="where <suite>.json and <suite>.md go (default out/bench)")
     b.add_argument("--page", metavar="FILE", help="write the Markdown page here instead of <out>/<suite>.md")
     b.add_argument("--from", dest="recorded", action="append", metavar="JSON",
@@ -1092,7 +1093,7 @@ def build_parser() -> argparse.ArgumentParser:
     bl.add_argument("task", metavar="TASK.toml")
     bl.add_argument("--timesteps", type=int, default=500_000, metavar="N", help="training timesteps (default 500000)")
     bl.add_argument("--seed", type=int, default=0, help="training seed (default 0)")
-    bl.add_argument("--workers", type=int, default=1, metavar="N", help="vectorised envs, one process each when N > 1 (default 1)")
+    bl.add_argument("--workers", type=int, default=1, metavar="N", help="envs trained on side by side, in one batch in this process (default 1)")
     bl.add_argument("--eval-seeds", type=int, metavar="N", help="evaluation seeds 0..N-1 (default: the task's; 0 skips)")
     bl.add_argument("--out", metavar="DIR", help="output directory (default: the task's out_dir)")
     bl.add_argument("--json", action="store_true", help="print the run record as one JSON object")
