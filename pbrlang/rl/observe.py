@@ -111,20 +111,32 @@ def raw_observer(domain: Domain, world: Any):
 
 
 class AbsRows:
-    """α(σ)'s bits of N worlds into the rows of an ``(N, k)`` array, all in one numpy
-    operation per step rather than a row copy per world."""
+    """α(σ)'s bits of N worlds into the rows of an ``(N, k)`` int8 array: each bit pattern's
+    row kept as bytes (a task has few) and copied into place through a memoryview.  A numpy
+    operation on all rows at once cost more than that at 16 worlds (measured: numpy's few
+    microseconds a call)."""
 
     def __init__(self, alpha: Callable[[Any], int], bits: list[int], out: np.ndarray):
-        self.alpha, self.out = alpha, out
-        self.dtype = object if max(bits, default=0) > 62 else np.int64  # wider keys: Python ints
-        self.shifts = np.array(bits, dtype=self.dtype)
+        self.alpha, self.bits, self.width = alpha, bits, out.shape[1]
+        self.flat = memoryview(out).cast("B")
+        self.memo: dict[int, bytes] = {}
+
+    def _row(self, key: int) -> bytes:
+        row = bytes(key >> i & 1 for i in self.bits)
+        if len(self.memo) < AbsObserver.MEMO_ENTRIES:
+            self.memo[key] = row
+        return row
 
     def write(self, i: int, world: Any) -> None:
-        self.out[i] = np.array(self.alpha(world), dtype=self.dtype) >> self.shifts & 1
+        self.update([world], i)
 
     def update(self, worlds: list, first: int = 0) -> None:
-        keys = np.array(list(map(self.alpha, worlds)), dtype=self.dtype)
-        self.out[first:first + len(worlds)] = keys[:, None] >> self.shifts & 1
+        flat, get, width = self.flat, self.memo.get, self.width
+        at = first * width
+        for key in map(self.alpha, worlds):
+            row = get(key)
+            flat[at:at + width] = row if row is not None else self._row(key)
+            at += width
 
 
 class KarelRows:

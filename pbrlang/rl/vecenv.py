@@ -94,7 +94,8 @@ class TaskVecEnv(VecEnv):
             steps[i] = n = steps[i] + 1
             totals[i] = total = totals[i] + reward
             info = blank[i].copy()  # cheaper than a dict display of five keys
-            info["steps"], info["return"] = n, total
+            info["steps"] = n
+            info["return"] = total
             success = total >= threshold if threshold is not None else is_success(world, total)
             if success:
                 info["is_success"] = success
