@@ -145,9 +145,9 @@ class KarelRows:
     opening, rebuilds that grid).
 
     ``out`` is the contiguous ``(N, ...)`` array, ``rows`` its rows as ``H x W x 16`` views
-    (channels last or first, any dtype).  One entry is set through a flat memoryview at a
-    computed index, and one loop does all rows: a numpy ``cells[p, c] = 1`` and a method call
-    per world cost more than the skill call (measured)."""
+    (channels last or first, any dtype).  One loop does all rows, setting single entries
+    through a flat memoryview at a computed index: a :class:`KarelObserver` method call per
+    world made the observation twice as slow (measured)."""
 
     def __init__(self, channels: int, out: np.ndarray, rows: list[np.ndarray]):
         h, w, c = rows[0].shape

@@ -7,8 +7,8 @@ info: about 17 µs per Karel step, beside a skill call of under half a microseco
 observations are written in place into one ``(N, ...)`` array (:mod:`pbrlang.rl.observe`)
 and that array is copied once per step.
 
-It gives what ``make_vec_env(make_env, n_envs=N, seed=s)`` gives under ``DummyVecEnv``,
-step for step (tested): the same observations, float32 rewards, dones and infos --
+It gives what ``make_vec_env(TaskEnv, n_envs=N, seed=s)`` gives under ``DummyVecEnv``
+(``baseline.make_env`` for ``channels_first``), step for step (tested): the same observations, float32 rewards, dones and infos --
 TaskEnv's, ``TimeLimit.truncated``, and at an episode's end ``terminal_observation`` and
 Monitor's ``episode`` record (``r``, ``l``, ``t``); env ``i`` takes seed ``s + i`` at the
 first reset after :meth:`seed`, and each later episode's seed from its own generator, as
@@ -33,7 +33,9 @@ class TaskVecEnv(VecEnv):
     """``n_envs`` episodes of ``task`` (a task file or domain id, as for TaskEnv) side by side.
 
     ``channels_first``: a grid state (3-D) as ``C x H x W`` float32, the layout of
-    :class:`~pbrlang.rl.networks.ChannelsFirst` that the DRL baseline's CNN reads."""
+    :class:`~pbrlang.rl.networks.ChannelsFirst` that the DRL baseline's CNN reads.
+    ``worlds``, ``seeds``, ``steps`` and ``totals`` are each env's world, episode seed,
+    steps and return so far."""
 
     def __init__(self, task: str, n_envs: int = 1, observation: str = "abs", channels_first: bool = False,
                  **env_args: Any) -> None:
