@@ -2,7 +2,7 @@
 
 Under ``DummyVecEnv`` a step of one env goes through ``Monitor``, the observation
 wrapper and :class:`~pbrlang.rl.env.TaskEnv`, and ``DummyVecEnv`` deep-copies every
-info: about 17 µs per Karel step, beside a skill call of under half a microsecond.
+info: 12-17 µs per Karel step, beside a skill call of under half a microsecond.
 :class:`TaskVecEnv` holds the worlds itself: one Python loop calls the skills, the
 observations are written in place into one ``(N, ...)`` array (:mod:`pbrlang.rl.observe`)
 and that array is copied once per step.
