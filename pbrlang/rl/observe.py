@@ -8,6 +8,11 @@ is a copy, but of an array that is already there:
 * ``abs``: one array per bit pattern of α(σ) (a task has few), copied;
 * ``raw`` on Karel: the tensor updated in place where the step changed the world, copied;
 * ``raw`` elsewhere: the domain's :meth:`~pbrlang.domains.base.Domain.observation`.
+
+The ``*Rows`` classes write the same values into the rows of one ``(N, ...)`` array for
+:class:`pbrlang.rl.vecenv.TaskVecEnv`, which copies the whole array once per step:
+``write(i, world)`` makes row ``i`` anew, ``update(worlds, first)`` brings rows
+``first, first + 1, ...`` up to date after a step of those worlds.
 """
 
 from __future__ import annotations
@@ -103,3 +108,116 @@ def raw_observer(domain: Domain, world: Any):
             and type(world).observation is KarelWorld.observation):
         return KarelObserver(NUM_CHANNELS)
     return DomainObserver(domain)
+
+
+class AbsRows:
+    """α(σ)'s bits of N worlds into the rows of an ``(N, k)`` int8 array: each bit pattern's
+    row kept as bytes (a task has few) and copied into place through a memoryview.  A numpy
+    operation on all rows at once cost more than that at 16 worlds (measured: numpy's few
+    microseconds a call)."""
+
+    def __init__(self, alpha: Callable[[Any], int], bits: list[int], out: np.ndarray):
+        self.alpha, self.bits, self.width = alpha, bits, out.shape[1]
+        self.flat = memoryview(out).cast("B")
+        self.memo: dict[int, bytes] = {}
+
+    def _row(self, key: int) -> bytes:
+        row = bytes(key >> i & 1 for i in self.bits)
+        if len(self.memo) < AbsObserver.MEMO_ENTRIES:
+            self.memo[key] = row
+        return row
+
+    def write(self, i: int, world: Any) -> None:
+        self.update([world], i)
+
+    def update(self, worlds: list, first: int = 0) -> None:
+        flat, get, width = self.flat, self.memo.get, self.width
+        at = first * width
+        for key in map(self.alpha, worlds):
+            row = get(key)
+            flat[at:at + width] = row if row is not None else self._row(key)
+            at += width
+
+
+class KarelRows:
+    """Karel tensors of N worlds, each kept up to date in its row by :class:`KarelObserver`'s
+    rule: a step touches the agent's old and new cell (a marker change elsewhere, or a door
+    opening, rebuilds that grid).
+
+    ``out`` is the contiguous ``(N, ...)`` array, ``rows`` its rows as ``H x W x 16`` views
+    (channels last or first, any dtype).  One loop does all rows, setting single entries
+    through a flat memoryview at a computed index: a :class:`KarelObserver` method call per
+    world made the observation twice as slow (measured)."""
+
+    def __init__(self, channels: int, out: np.ndarray, rows: list[np.ndarray]):
+        h, w, c = rows[0].shape
+        size = out.itemsize
+        self.flat = memoryview(np.reshape(out, -1, copy=False))  # raises rather than copy
+        self.base = [(row.ctypes.data - out.ctypes.data) // size for row in rows]
+        self.stride = rows[0].strides[1] // size
+        """From one cell to the next in the flat array (a row of cells is W of them)."""
+        self.channel = [k * rows[0].strides[2] // size for k in range(c)]
+        self.cells = [np.reshape(row, (h * w, c), copy=False) for row in rows]
+        self.markers = [bytearray()] * len(rows)
+        self.walls = [bytearray()] * len(rows)
+        self.agent = [0] * len(rows)
+        """The flat index of each world's agent entry (its cell, its heading's channel)."""
+
+    def write(self, i: int, world: Any) -> None:
+        self.markers[i], self.walls[i] = bytearray(world.markers), bytearray(world.walls)
+        self.cells[i][:, :4] = 0
+        self._grid(i)
+        self.agent[i] = agent = self.base[i] + world.pos * self.stride + self.channel[world.dir]
+        self.flat[agent] = 1
+
+    def _grid(self, i: int) -> None:
+        cells = self.cells[i]
+        cells[:, 4:] = 0
+        cells[np.arange(len(cells)), 5 + np.frombuffer(self.markers[i], dtype=np.uint8)] = 1
+        cells[:, 4] = np.frombuffer(self.walls[i], dtype=np.uint8)
+
+    def update(self, worlds: list, first: int = 0) -> None:
+        flat, base, stride, channel, agents = self.flat, self.base, self.stride, self.channel, self.agent
+        for i, world in enumerate(worlds, first):
+            pos, markers, known = world.pos, world.markers, self.markers[i]
+            at = base[i] + pos * stride
+            if markers != known:
+                if markers[pos] != known[pos]:  # a pick-up or put, on the agent's cell
+                    flat[at + channel[5 + known[pos]]] = 0
+                    flat[at + channel[5 + markers[pos]]] = 1
+                    known[pos] = markers[pos]
+                if markers != known:
+                    known[:] = markers
+                    self._grid(i)
+            if world.walls != self.walls[i]:
+                self.walls[i][:] = world.walls
+                self._grid(i)
+            agent = at + channel[world.dir]
+            if agent != agents[i]:
+                flat[agents[i]] = 0
+                flat[agent] = 1
+                agents[i] = agent
+
+
+class DomainRows:
+    """The domain's state tensor of each world, written into its row."""
+
+    def __init__(self, domain: Domain, rows: list[np.ndarray]):
+        self.domain, self.rows = domain, rows
+
+    def write(self, i: int, world: Any) -> None:
+        self.rows[i][...] = np.asarray(self.domain.observation(world))
+
+    def update(self, worlds: list, first: int = 0) -> None:
+        for i, world in enumerate(worlds, first):
+            self.write(i, world)
+
+
+def rows_observer(observer: Any, domain: Domain, out: np.ndarray, rows: list[np.ndarray]):
+    """The batch form of a TaskEnv's ``observer``: ``out`` is the ``(N, ...)`` array, ``rows``
+    its rows in the observer's own layout (``H x W x C`` views of a channels-first batch)."""
+    if isinstance(observer, AbsObserver):
+        return AbsRows(observer.alpha, observer.bits, out)
+    if isinstance(observer, KarelObserver):
+        return KarelRows(observer.channels, out, rows)
+    return DomainRows(domain, rows)
