@@ -107,10 +107,11 @@ def _ceiling(source: tuple[str, dict], page_dir: Path) -> list[str]:
               f"({TARGET - best:.2f} short of {TARGET:g}) and {best_env:.2f} of highway-env's own. "
               "The paper's text (1 a step in the right-most lane at the top speed) cannot give Table 3's "
               "DRL-abs 6.98 for a policy that always slows down (it earns 0 there) nor DRL's -0.02 (it is never "
-              "negative); highway-env's own reward, unnormalized, can (slowing down in the right lanes earns "
-              "about 0.05–0.1 a step, a crash -1), so Table 3 was most likely measured with it "
-              "(`--env-arg reward=highway-env`). Most crashes are rear-end collisions at the lowest set-point, "
-              "20 m/s, behind a car going slower with both side lanes taken: `slower()` cannot go below it.", "",
+              "negative); highway-env's own reward, unnormalized, comes near both (keeping right and slowing down "
+              "earns at most 0.1 a step, about 5 an episode; a crash costs -1), so Table 3 was most likely "
+              "measured with it (`--env-arg reward=highway-env`). Every crash of `pass-left.pbr` on 40 seeds of "
+              "the 3-lane traffic was a rear-end collision at the lowest set-point, 20 m/s, behind a slower car "
+              "with both side lanes taken: `slower()` cannot go below 20 m/s.", "",
               f"    .venv/bin/python {cdata['command']}", "",
               f"Results: [`{cpath}`]({link(cpath, page_dir)}) ({cdata.get('machine', '?')}, {cdata.get('date', '?')}).",
               ""]
@@ -142,7 +143,10 @@ def render(path: str, data: dict, speed: tuple[str, dict] | None, page_dir: Path
                   f"Target: at least {TARGET:g} in each of 5 trials. Result: {met} of {len(runs)} trials reach it "
                   f"(best {max(rewards):.2f}, worst {min(rewards):.2f})"
                   + ("." if met == len(runs) == 5 else f"; the target is not met ({TARGET - min(rewards):.2f} "
-                     "short in the worst trial)." if met < len(runs) else "; fewer than 5 trials were run."), "",
+                     "short in the worst trial)." if met < len(runs) else "; fewer than 5 trials were run.")
+                  + (f" No hand-written program reaches it either: the best earns "
+                     f"{max(r['rightmost']['mean'] for r in ceiling[1]['rows']):.2f} "
+                     "([below](#what-hand-written-programs-reach))." if ceiling else ""), "",
                   "The setting: `highway-fast` with its defaults (highway-fast-v0's 3 lanes and 20 other "
                   "vehicles, ttc threshold 3 s), horizon 50 policy steps, reward 1 per step in the right-most "
                   "lane at the top speed set-point ([domain page](../domains/highway.md)). The crash rate is the "
