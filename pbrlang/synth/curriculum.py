@@ -21,6 +21,7 @@ from __future__ import annotations
 import dataclasses
 import os
 import re
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
@@ -34,6 +35,7 @@ from pbrlang.synth import driver
 from pbrlang.synth.library import load_library
 from pbrlang.synth.outputs import OutputLock, check_dir
 from pbrlang.synth.lift import lift, write_procedure
+from pbrlang.synth.repair import Origin, repair_calls, repairs
 from pbrlang.synth.task import (
     Task, check_task, episode_budget, load_task, override, read_curriculum, read_toml, with_overrides,
 )
@@ -47,6 +49,9 @@ class Curriculum:
     tasks: tuple[Path, ...]
     library: Path
     verify_seeds: int = 100
+    repair: bool = False
+    """Repair the library procedures an unsolved step's program gets stuck in
+    (:mod:`~pbrlang.synth.repair`), then search the step again."""
 
 
 def is_curriculum(path: str | Path) -> bool:
@@ -79,6 +84,7 @@ def _with_library(task: Task, lib: Path, domain) -> Task:
     library = driver.prepare(task, domain)
     own = library.callers(procedure_name(task))
     offered = library.procedures if task.procedures is None else task.procedures
+    offered = tuple(offered) + tuple(r for r, of in repairs(library).items() if of in offered)  # and their repairs
     return driver.offer_library(dataclasses.replace(task, procedures=tuple(p for p in offered if p not in own)), domain)
 
 
@@ -107,6 +113,37 @@ def verify(lib: Path, task: Task, seeds: int) -> tuple[str, float] | None:
     return (call, ev.mean_reward) if ev.mean_reward >= task.threshold - 1e-9 else None
 
 
+def load_step(file: Path, overrides: dict | None) -> Task:
+    return override(load_task(file), "command line", **(overrides or {}))
+
+
+def origin_name(lifted) -> str:
+    """The procedure a repaired one (``findobject_doorkey``) repairs."""
+    return lifted.procedure.name.rsplit("_", 1)[0]
+
+
+def _origins(cur: Curriculum, overrides: dict | None) -> dict[str, Origin]:
+    """Each lifted step's procedure in the library -> its step's task and solving call."""
+    out = {}
+    for file in cur.tasks:
+        task = load_step(file, overrides)
+        lib_file = cur.library / f"{procedure_name(task)}.pbr"
+        m = CALL_HEADER.search(lib_file.read_text(encoding="utf-8")) if lib_file.exists() else None
+        if m is not None:
+            out[m.group(1)] = Origin(task, tuple(a.strip() for a in m.group(2).split(",") if a.strip()))
+    return out
+
+
+def _search(task: Task, domain, seed: int, display, should_stop, eval_progress, workers: int):
+    live, progress = display(task) if display is not None else (None, None)
+    try:
+        return driver.synthesize(task, domain, task.sketch, seed, progress, should_stop=should_stop,
+                                 eval_progress=eval_progress, workers=workers)
+    finally:
+        if live is not None:
+            live.stop()
+
+
 def run_curriculum(
     cur: Curriculum,
     seed: int = 0,
@@ -132,7 +169,7 @@ def run_curriculum(
     cur.library.mkdir(parents=True, exist_ok=True)
     results = []
     for i, file in enumerate(cur.tasks, 1):
-        task = override(load_task(file), "command line", **(overrides or {}))
+        task = load_step(file, overrides)
         head = f"[{i}/{len(cur.tasks)}] {task.name}"
         if skip is not None and skip(task):
             log(f"{head}: already done")
@@ -157,13 +194,26 @@ def run_curriculum(
         out = Path(os.path.normpath(out_dir if out_dir is not None else task.output_dir()))
         check_dir(out)
         with OutputLock(out, task.name):
-            live, progress = display(task) if display is not None else (None, None)
-            try:
-                s = driver.synthesize(task, domain, task.sketch, seed, progress, should_stop=should_stop,
-                                      eval_progress=eval_progress, workers=workers)
-            finally:
-                if live is not None:
-                    live.stop()
+            s = _search(task, domain, seed, display, should_stop, eval_progress, workers)
+            if s.record["status"] != "solved" and cur.repair and not (should_stop is not None and should_stop()):
+                start = time.perf_counter()
+                kept = repair_calls(task, domain, s.program_text, _origins(cur, overrides), seed, cur.verify_seeds,
+                                    procedure_name(task), lambda line: log(f"{head}: {line}"))
+                for lifted, origin, why in kept:
+                    write_procedure(lifted, cur.library, header=f"{lifted.procedure.name}: repair of "
+                                    f"{origin_name(lifted)} for {task.name}, {why}\nrepair of: {origin_name(lifted)}"
+                                    f"\ncall: {lifted.procedure.name}({', '.join(origin.args)})")
+                repair_s = time.perf_counter() - start
+                if kept:  # search the step again, offered the repaired procedures too
+                    first = s.record
+                    domain = make(task.env, **task.env_args)
+                    task = _with_library(load_step(file, overrides), cur.library, domain)
+                    log(f"{head}: {first['status']} in {first['search_time_s']:.1f} s, repaired "
+                        f"{', '.join(l.procedure.name for l, _, _ in kept)} in {repair_s:.1f} s; searching again")
+                    s = _search(task, domain, seed, display, should_stop, eval_progress, workers)
+                    s.record["repair"] = {"first_search_s": first["search_time_s"], "first_status": first["status"],
+                                          "repair_s": round(repair_s, 4),
+                                          "repaired": [l.procedure.name for l, _, _ in kept]}
             prog_path = driver.write_outputs(s, out, annotate=False, overwrite=overwrite).program
         r = s.record
         pname, call, imports = procedure_name(task), "", ()

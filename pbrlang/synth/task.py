@@ -594,12 +594,14 @@ def with_overrides(task: Task, **changes: Any) -> Task:
 
 
 _CURRICULUM = {"curriculum": Key("", "curriculum", "files", lo=1), "library": Key("", "library", "text"),
-               "verify_seeds": Key("", "verify_seeds", "int", lo=1, hi=1_000_000)}
+               "verify_seeds": Key("", "verify_seeds", "int", lo=1, hi=1_000_000),
+               "repair": Key("", "repair", "bool")}
 
 
-def read_curriculum(path: str | Path) -> tuple[tuple[Path, ...], Path, int]:
+def read_curriculum(path: str | Path) -> tuple[tuple[Path, ...], Path, int, bool]:
     """A curriculum file's task files (each loaded and checked here, so a bad step is
-    reported before the first one runs), library directory and ``verify_seeds``."""
+    reported before the first one runs), library directory, ``verify_seeds`` and
+    ``repair``."""
     path = Path(path)
     source = _read(str(path), "curriculum file")
     fail = _in_file(str(path), source)
@@ -630,4 +632,4 @@ def read_curriculum(path: str | Path) -> tuple[tuple[Path, ...], Path, int]:
             fail(("curriculum",), f"{str(seen[proc])!r} and {str(file)!r} both name the library procedure {proc!r}",
                  "give one of them another name")
         seen[proc] = file
-    return files, near(raw.get("library", "lib")), raw.get("verify_seeds", 100)
+    return files, near(raw.get("library", "lib")), raw.get("verify_seeds", 100), raw.get("repair", False)
