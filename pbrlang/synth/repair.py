@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import dataclasses
 import re
+import time
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
@@ -215,6 +216,27 @@ class RepairWorlds(Domain):
 
         return act
 
+    def abstraction(self) -> Callable[[Bound], int]:
+        """The worlds' own domains' alpha, each bit of a bound world's taken from the
+        predicate on the object it is bound to (``present(key)``'s from ``present(goal)``)."""
+        ground = self.signature.ground_predicates()
+        if any(d.signature.ground_predicates() != ground for d in (self.origin, self.caller)):
+            return super().abstraction()  # the bits are laid out otherwise: probe each predicate
+        index = {g: i for i, g in enumerate(ground)}
+        moved = [(index[(n, tuple(self.origin_bind.get(o, o) for o in a))], i) for i, (n, a) in enumerate(ground)]
+        own, other = self.origin.abstraction(), self.caller.abstraction()
+
+        def alpha(w: Bound) -> int:
+            if w.post is not None:
+                return other(w.world)
+            bits, out = own(w.world), 0
+            for src, dst in moved:
+                if bits >> src & 1:
+                    out |= 1 << dst
+            return out
+
+        return alpha
+
     def cycle_keys(self):
         keys = {id(d): d.cycle_keys() for d in (self.origin, self.caller)}
         if any(k is None for k in keys.values()):
@@ -263,18 +285,21 @@ class Origin:
 def repair_calls(step: Task, domain: Domain, program_text: str, origins: dict[str, Origin], seed: int,
                  verify_seeds: int, suffix: str, log: Callable[[str], None]) -> list[tuple[Lifted, Origin, str]]:
     """For each library call of the step's best program that a budget stopped on some
-    of the step's training or validation worlds, a repaired procedure: searched on its
+    of the step's training or validation worlds (the most stuck call of each procedure),
+    a repaired procedure: searched on its
     origin's worlds and the call site's (:class:`RepairWorlds`), lifted as
-    ``<procedure>_<suffix>``, and checked on its origin's task.  Returns
-    ``(procedure, origin, why)`` for each one kept."""
+    ``<procedure>_<suffix>``, and checked on its origin's task.  The repairs together
+    take at most the step's own search budget.  Returns ``(procedure, origin, why)`` for
+    each one kept."""
     library = domain.library
     program = library.link(parse(program_text))
     budget = episode_budget(step)
     seeds = driver.train_seeds(step, seed) + driver.validation_seeds(step, seed)
     sites, solved = call_sites(program, domain, seeds, budget, set(library.procedures))
-    kept = []
-    for key, site in sites.items():
-        if not site.stuck:
+    kept, tried = [], set()
+    start = time.perf_counter()
+    for key, site in sorted(sites.items(), key=lambda kv: -len(kv[1].stuck)):  # the most stuck first
+        if not site.stuck or site.name in tried:  # one repair per procedure (its name)
             continue
         head = f"repair {site.text()} (stuck on {len(site.stuck)} of {len(site.entries)} worlds that call it)"
         post = postcondition(site, solved)
@@ -283,9 +308,15 @@ def repair_calls(step: Task, domain: Domain, program_text: str, origins: dict[st
             log(f"{head}: skipped, " + ("no solved run returns from it" if post is None
                                          else "not lifted from a curriculum step"))
             continue
+        tried.add(site.name)
         post_text = " and ".join(("" if v else "not ") + f"{n}({', '.join(a)})" for n, a, v in post)
         bind = dict(zip(site.args, origin.args))
+        left = step.time_budget_s - (time.perf_counter() - start)
+        if left <= 0:
+            log(f"{head}: skipped, the repairs have spent the step's search budget")
+            break
         task = _repair_task(origin.task, site.args, origin.args)
+        task = dataclasses.replace(task, time_budget_s=min(task.time_budget_s, left))
         rdomain = RepairWorlds(make(origin.task.env, **origin.task.env_args), bind, domain, program, key, post,
                                set(library.procedures))
         s = driver.synthesize(task, rdomain, None, seed, eval_progress=_skip_eval, workers=1)

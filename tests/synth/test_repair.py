@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from pbrlang.domains.base import make
+from pbrlang.domains.base import Domain, make
 from pbrlang.lang import ast as A
 from pbrlang.lang.parser import parse
 from pbrlang.runtime.interpreter import run_reference
@@ -93,6 +93,16 @@ def test_odd_seeds_start_at_the_call_and_reward_its_postcondition_where_the_run_
         assert turn.reward == (1.0 if met else 0.0) and rw.is_success(turn.world, turn.reward) == met
     # a world whose run reaches the call only under another seed takes that seed's
     assert rw.entry(1) is not None
+
+
+def test_the_fast_abstraction_is_the_predicates_bits():
+    rw = repair_worlds()
+    fast, slow = rw.abstraction(), Domain.abstraction(rw)
+    for seed in range(8):
+        world = rw.reset(seed)
+        for _ in range(12):
+            assert fast(world) == slow(world)
+            rw.skill("move" if rw.predicate("frontIsClear")(world) else "turnLeft")(world)
 
 
 SKETCHES = ["while (not present(key)) { ??C1 } ??C2", "??C0 while (frontIsClear()) { ??C1 } ??C2"]
