@@ -16,7 +16,7 @@ from pbrlang.synth.complete import PBRProg, SearchConfig
 from pbrlang.synth.library import Library
 from pbrlang.synth.program import from_ast
 from pbrlang.synth.rules import run_plain
-from pbrlang.synth.task import Task
+from pbrlang.synth.task import Task, load_task
 
 AHEAD = """def ahead(o1: Object) {
     while (not present(o1)) {
@@ -152,3 +152,22 @@ def test_repairs_reads_the_header_of_a_repaired_procedure(tmp_path):
 
     lib = load_library(tmp_path, make("minigrid-doorkey").signature)
     assert RP.repairs(lib) == {"f_doorkey": "f"}
+
+
+def test_a_curriculum_step_is_offered_the_repairs_of_the_procedures_it_is_offered(tmp_path):
+    from pbrlang.synth.curriculum import _with_library, load_curriculum
+
+    lib = tmp_path / "lib"
+    lib.mkdir()
+    (lib / "f.pbr").write_text("// call: f(goal)\ndef f(o1: Object) { move(); }\n")
+    (lib / "g.pbr").write_text("// call: g(goal)\ndef g(o1: Object) { move(); }\n")
+    (lib / "f_doorkey.pbr").write_text("// repair of: f\n// call: f_doorkey(goal)\ndef f_doorkey(o1: Object) { move(); }\n")
+    (tmp_path / "step.toml").write_text('env = "minigrid-doorkey"\nname = "step"\nactions = ["move"]\n'
+                                        'predicates = ["present(key)"]\nprocedures = ["f"]\n')
+    task = _with_library(load_task(tmp_path / "step.toml"), lib, make("minigrid-doorkey"))
+    assert {a for a in task.actions if a != "move"} == {"f(key)", "f_doorkey(key)"}
+    cur = tmp_path / "cur.toml"
+    cur.write_text('curriculum = ["step.toml"]\nlibrary = "lib"\nrepair = true\n')
+    assert load_curriculum(cur).repair
+    cur.write_text('curriculum = ["step.toml"]\nlibrary = "lib"\n')
+    assert not load_curriculum(cur).repair
