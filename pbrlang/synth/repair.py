@@ -286,36 +286,35 @@ def repair_calls(step: Task, domain: Domain, program_text: str, origins: dict[st
                  verify_seeds: int, suffix: str, log: Callable[[str], None]) -> list[tuple[Lifted, Origin, str]]:
     """For each library call of the step's best program that a budget stopped on some
     of the step's training or validation worlds (the most stuck call of each procedure),
-    a repaired procedure: searched on its
-    origin's worlds and the call site's (:class:`RepairWorlds`), lifted as
-    ``<procedure>_<suffix>``, and checked on its origin's task.  The repairs together
-    take at most the step's own search budget, each an equal share of what is left.  Returns ``(procedure, origin, why)`` for
-    each one kept."""
+    a repaired procedure: searched on its origin's worlds and the call site's
+    (:class:`RepairWorlds`), lifted as ``<procedure>_<suffix>``, and checked on its
+    origin's task.  The repairs together take at most the step's own search budget,
+    each an equal share of what is left.  Returns ``(procedure, origin, why)`` for each
+    one kept."""
     library = domain.library
     program = library.link(parse(program_text))
     budget = episode_budget(step)
     seeds = driver.train_seeds(step, seed) + driver.validation_seeds(step, seed)
     sites, solved = call_sites(program, domain, seeds, budget, set(library.procedures))
+    todo = []
+    for key, site in sorted(sites.items(), key=lambda kv: -len(kv[1].stuck)):  # the most stuck call of each procedure
+        if not site.stuck or any(site.name == s.name for _, s, _, _ in todo):
+            continue
+        post, origin = postcondition(site, solved), origins.get(site.name)
+        if post is None or origin is None:
+            log(f"repair {site.text()}: skipped, " + ("no solved run returns from it" if post is None
+                                                       else "not lifted from a curriculum step"))
+        else:
+            todo.append((key, site, post, origin))
     kept = []
     start = time.perf_counter()
-    todo = [(key, site) for key, site in sorted(sites.items(), key=lambda kv: -len(kv[1].stuck)) if site.stuck]
-    todo = [kv for i, kv in enumerate(todo) if kv[1].name not in {s.name for _, s in todo[:i]}]
-    for n, (key, site) in enumerate(todo):  # the most stuck call of each procedure
+    for i, (key, site, post, origin) in enumerate(todo):
         head = f"repair {site.text()} (stuck on {len(site.stuck)} of {len(site.entries)} worlds that call it)"
-        post = postcondition(site, solved)
-        origin = origins.get(site.name)
-        if post is None or origin is None:
-            log(f"{head}: skipped, " + ("no solved run returns from it" if post is None
-                                         else "not lifted from a curriculum step"))
-            continue
         post_text = " and ".join(("" if v else "not ") + f"{n}({', '.join(a)})" for n, a, v in post)
         bind = dict(zip(site.args, origin.args))
         left = step.time_budget_s - (time.perf_counter() - start)
-        if left <= 0:
-            log(f"{head}: skipped, the repairs have spent the step's search budget")
-            break
         task = _repair_task(origin.task, site.args, origin.args)
-        share = left / (len(todo) - n)  # an equal share of what is left: one hard repair does not starve the rest
+        share = max(0.0, left) / (len(todo) - i)  # an equal share of what is left: one hard repair does not starve the rest
         task = dataclasses.replace(task, time_budget_s=min(task.time_budget_s, share))
         rdomain = RepairWorlds(make(origin.task.env, **origin.task.env_args), bind, domain, program, key, post,
                                set(library.procedures))
