@@ -204,16 +204,16 @@ def run_curriculum(
                                     f"{origin_name(lifted)} for {task.name}, {why}\nrepair of: {origin_name(lifted)}"
                                     f"\ncall: {lifted.procedure.name}({', '.join(origin.args)})")
                 repair_s = time.perf_counter() - start
+                first = s.record
                 if kept:  # search the step again, offered the repaired procedures too
-                    first = s.record
                     domain = make(task.env, **task.env_args)
                     task = _with_library(load_step(file, overrides), cur.library, domain)
                     log(f"{head}: {first['status']} in {first['search_time_s']:.1f} s, repaired "
                         f"{', '.join(l.procedure.name for l, _, _ in kept)} in {repair_s:.1f} s; searching again")
                     s = _search(task, domain, seed, display, should_stop, eval_progress, workers)
-                    s.record["repair"] = {"first_search_s": first["search_time_s"], "first_status": first["status"],
-                                          "repair_s": round(repair_s, 4),
-                                          "repaired": [l.procedure.name for l, _, _ in kept]}
+                s.record["repair"] = {"first_search_s": first["search_time_s"], "first_status": first["status"],
+                                      "first_eval_reward": first["eval_reward"], "repair_s": round(repair_s, 4),
+                                      "repaired": [l.procedure.name for l, _, _ in kept]}
             prog_path = driver.write_outputs(s, out, annotate=False, overwrite=overwrite).program
         r = s.record
         pname, call, imports = procedure_name(task), "", ()
