@@ -113,12 +113,13 @@ def call_sites(program: A.Program, domain: Domain, seeds, budget: Budget, librar
 
 def postcondition(site: Site, solved: set[int]) -> tuple[Literal, ...] | None:
     """The literals that hold at every return of ``site`` in the runs that succeeded;
-    None when no such run returned from it (nothing to learn what it is for)."""
+    None when no such run returned from it, or they agree on none (nothing to learn
+    what it is for: a call without objects, ``crossing()``, has no literals at all)."""
     states = [lits for seed in sorted(solved) for lits in site.returns.get(seed, ())]
     if not states:
         return None
     first = states[0]
-    return tuple((n, a, v) for (n, a), v in first.items() if all(s[(n, a)] == v for s in states))
+    return tuple((n, a, v) for (n, a), v in first.items() if all(s[(n, a)] == v for s in states)) or None
 
 
 def holds(post: tuple[Literal, ...], world: World, pred: Callable[[str], Callable]) -> bool:
@@ -302,8 +303,9 @@ def repair_calls(step: Task, domain: Domain, program_text: str, origins: dict[st
             continue
         post, origin = postcondition(site, solved), origins.get(site.name)
         if post is None or origin is None:
-            log(f"repair {site.text()}: skipped, " + ("no solved run returns from it" if post is None
-                                                       else "not lifted from a curriculum step"))
+            log(f"repair {site.text()}: skipped, " + ("no postcondition: no solved run returns from it, or "
+                                                       "its returns agree on no literal about its objects"
+                                                       if post is None else "not lifted from a curriculum step"))
         else:
             todo.append((key, site, post, origin))
     kept = []

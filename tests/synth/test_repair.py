@@ -63,6 +63,11 @@ def test_postcondition_is_what_every_return_of_a_solved_run_agrees_on():
     assert RP.postcondition(site, {3}) == (("present", ("key",), False), ("leftIs", ("key",), True))
     assert RP.postcondition(site, {4}) is None  # no solved run returned from it: nothing to learn
     assert RP.postcondition(site, set()) is None
+    site.returns[5] = [{("present", ("key",)): False, ("leftIs", ("key",)): True}]
+    assert RP.postcondition(site, {1, 5}) is None  # they agree on no literal
+    nullary = RP.Site("crossing", ())
+    nullary.returns = {1: [{}]}
+    assert RP.postcondition(nullary, {1}) is None  # a call without objects has no literals
 
 
 def repair_worlds():
