@@ -320,6 +320,7 @@ def repair_calls(step: Task, domain: Domain, program_text: str, origins: dict[st
         task = dataclasses.replace(task, time_budget_s=min(task.time_budget_s, share))
         rdomain = RepairWorlds(make(origin.task.env, **origin.task.env_args), bind, domain, program, key, post,
                                set(library.procedures))
+        # serial: workers would rebuild the domain from a registry id, and this one has none
         s = driver.synthesize(task, rdomain, None, seed, eval_progress=_skip_eval, workers=1)
         r = s.record
         if r["status"] != "solved":
