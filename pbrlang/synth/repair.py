@@ -54,7 +54,7 @@ class Site:
     """Seed -> the world at the call's first entry in that run (a copy)."""
     stuck: set[int] = field(default_factory=set)
     """Seeds whose run a budget stopped inside the call (it never returned)."""
-    returns: dict[int, list[dict[Literal, bool]]] = field(default_factory=dict)
+    returns: dict[int, list[dict[tuple[str, tuple[str, ...]], bool]]] = field(default_factory=dict)
     """Seed -> the call's literals at each of its returns in that run."""
 
     def text(self) -> str:
