@@ -95,7 +95,9 @@ def procedure_name(task: Task) -> str:
 
 
 def verify(lib: Path, task: Task, seeds: int) -> tuple[str, float] | None:
-    """``(call, reward)`` if the task's procedure is in the library and still solves it."""
+    """``(call, reward)`` if the task's procedure is in the library and still solves it, on
+    ``seeds`` seeds apart from the evaluation seeds (a stopped curriculum resumes without
+    having looked at them)."""
     file = lib / f"{procedure_name(task)}.pbr"
     if not file.exists():
         return None
@@ -108,7 +110,8 @@ def verify(lib: Path, task: Task, seeds: int) -> tuple[str, float] | None:
     if name not in library.procedures:  # its file imports a procedure no longer there
         return None
     program = library.link(A.Program(body=(A.Call(name, args),)))
-    ev = SerialEvaluator().evaluate(program, domain, range(seeds), episode_budget(task))
+    base = driver.VERIFY_SEED_BASE
+    ev = SerialEvaluator().evaluate(program, domain, range(base, base + seeds), episode_budget(task))
     call = f"{name}({', '.join(args)})"
     return (call, ev.mean_reward) if ev.mean_reward >= task.threshold - 1e-9 else None
 

@@ -48,6 +48,11 @@ def train_seeds(task: Task, seed: int) -> tuple[int, ...]:
     return tuple(TRAIN_SEED_BASE + seed * task.train_seeds + k for k in range(task.train_seeds))
 
 
+VERIFY_SEED_BASE = TRAIN_SEED_BASE + 900_000
+"""A library procedure is re-checked on its own task from these seeds: apart from the
+evaluation seeds (0..E-1) and from the training and validation seeds of every search."""
+
+
 def validation_seeds(task: Task, seed: int) -> tuple[int, ...]:
     base = TRAIN_SEED_BASE + 500_000 + seed * task.validation_seeds
     return tuple(range(base, base + task.validation_seeds))

@@ -259,9 +259,6 @@ class RepairWorlds(Domain):
 
 REPAIR_OF = re.compile(r"^// repair of: (\w+)$", re.M)
 """The header line of a repaired procedure's library file, naming the procedure it repairs."""
-VERIFY_SEED_BASE = 1_900_000
-"""A repaired procedure is checked on its own task from these seeds: apart from the
-evaluation seeds (0..E-1) and from the training and validation seeds of every search."""
 
 
 def repairs(library) -> dict[str, str]:
@@ -361,7 +358,7 @@ def _repair_task(origin: Task, site_args: tuple[str, ...], origin_args: tuple[st
 def _verify(procedure: A.ProcDef, call: A.Call, origin: Task, seeds: int) -> float:
     domain = make(origin.env, **origin.env_args)
     program = A.Program(body=(call,), procedures=(procedure,))
-    seeds_ = range(VERIFY_SEED_BASE, VERIFY_SEED_BASE + seeds)
+    seeds_ = range(driver.VERIFY_SEED_BASE, driver.VERIFY_SEED_BASE + seeds)
     return SerialEvaluator().evaluate(program, domain, seeds_, episode_budget(origin)).mean_reward
 
 

@@ -23,7 +23,7 @@ output.dir = "out"
 """
 
 
-def test_curriculum_lifts_calls_and_resumes(tmp_path):
+def test_curriculum_lifts_calls_and_resumes(tmp_path, monkeypatch):
     (tmp_path / "a.toml").write_text(STEP1)
     (tmp_path / "b.toml").write_text(STEP2)
     cur = tmp_path / "cur.toml"
@@ -55,6 +55,21 @@ def test_curriculum_lifts_calls_and_resumes(tmp_path):
     assert verify(lib, load_task(tmp_path / "b.toml"), 20) is None
     (tmp_path / "corners.pbr").rename(lib / "corners.pbr")
     assert verify(lib, load_task(tmp_path / "b.toml"), 20) == ("corners_again(marker)", 1.0)
+    # re-checked apart from the evaluation seeds: resuming looks at none of them
+    from pbrlang.runtime.evaluate import SerialEvaluator
+    from pbrlang.synth.driver import VERIFY_SEED_BASE
+
+    seen: list[int] = []
+    plain = SerialEvaluator.evaluate
+
+    def recording(self, program, domain, seeds, *args, **kwargs):
+        seeds = list(seeds)
+        seen.extend(seeds)
+        return plain(self, program, domain, seeds, *args, **kwargs)
+
+    monkeypatch.setattr(SerialEvaluator, "evaluate", recording)
+    verify(lib, load_task(tmp_path / "b.toml"), 20)
+    assert seen == list(range(VERIFY_SEED_BASE, VERIFY_SEED_BASE + 20))
     # synthesized again (its old procedure no longer verifying), a step is not offered that
     # procedure, nor any that calls it: lifted, its program would call itself
     from pbrlang.domains.base import make
