@@ -69,7 +69,7 @@ STOCK = {"highway": "highway-v0", "highway-fast": "highway-fast-v0"}
 class Highway(Domain):
     """highway-env: drive fast in the right-most lane without crashing (paper §5.3).
     Reward 1 per policy step with the target lane the right-most one and the speed
-    set-point the top one (30 m/s), or with ``reward=highway-env`` highway-env's own
+    set-point the top one (30 m/s), or with reward=highway-env highway-env's own
     reward terms; a collision ends the episode. Each skill is one
     of highway-env's meta-actions, one policy step (1 s) of its controllers.
     A clearance predicate holds when no car in that lane has a time-to-collision
