@@ -144,7 +144,7 @@ def render(path: str, data: dict, speed: tuple[str, dict] | None, page_dir: Path
                   f"(best {max(rewards):.2f}, worst {min(rewards):.2f})"
                   + ("." if met == len(runs) == 5 else f"; the target is not met ({TARGET - min(rewards):.2f} "
                      "short in the worst trial)." if met < len(runs) else "; fewer than 5 trials were run.")
-                  + (f" No hand-written program reaches it either: the best earns "
+                  + (f" Neither hand-written program below reaches it: the better earns "
                      f"{max(r['rightmost']['mean'] for r in ceiling[1]['rows']):.2f} "
                      "([below](#what-hand-written-programs-reach))." if ceiling else ""), "",
                   "The setting: `highway-fast` with its defaults (highway-fast-v0's 3 lanes and 20 other "

@@ -46,7 +46,7 @@ def test_the_page_reports_what_hand_written_programs_reach(tmp_path):
     assert "| 3 lanes | 5.50 | 9.00 | 25.0% |" in text and "| 4 lanes | 10.50 | 15.20 | 7.5% |" in text
     assert "The best earns 10.50 of the paper's text's reward (8.50 short of 19) and 15.20 of highway-env's" in text
     assert f"--from {bench} --from {tmp_path / 'ceiling.json'}" in text
-    assert "No hand-written program reaches it either: the best earns 10.50" in text
+    assert "Neither hand-written program below reaches it: the better earns 10.50" in text
 
 
 def test_the_page_reports_accumulated_reward_crash_rate_and_speed(tmp_path, capsys):
