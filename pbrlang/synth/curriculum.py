@@ -110,8 +110,7 @@ def verify(lib: Path, task: Task, seeds: int) -> tuple[str, float] | None:
     if name not in library.procedures:  # its file imports a procedure no longer there
         return None
     program = library.link(A.Program(body=(A.Call(name, args),)))
-    base = driver.VERIFY_SEED_BASE
-    ev = SerialEvaluator().evaluate(program, domain, range(base, base + seeds), episode_budget(task))
+    ev = SerialEvaluator().evaluate(program, domain, driver.verify_seeds(seeds), episode_budget(task))
     call = f"{name}({', '.join(args)})"
     return (call, ev.mean_reward) if ev.mean_reward >= task.threshold - 1e-9 else None
 

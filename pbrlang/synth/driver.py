@@ -53,6 +53,11 @@ VERIFY_SEED_BASE = TRAIN_SEED_BASE + 900_000
 evaluation seeds (0..E-1) and from the training and validation seeds of every search."""
 
 
+def verify_seeds(n: int) -> range:
+    """The ``n`` seeds a library procedure is re-checked on (from ``VERIFY_SEED_BASE``)."""
+    return range(VERIFY_SEED_BASE, VERIFY_SEED_BASE + n)
+
+
 def validation_seeds(task: Task, seed: int) -> tuple[int, ...]:
     base = TRAIN_SEED_BASE + 500_000 + seed * task.validation_seeds
     return tuple(range(base, base + task.validation_seeds))

@@ -358,8 +358,7 @@ def _repair_task(origin: Task, site_args: tuple[str, ...], origin_args: tuple[st
 def _verify(procedure: A.ProcDef, call: A.Call, origin: Task, seeds: int) -> float:
     domain = make(origin.env, **origin.env_args)
     program = A.Program(body=(call,), procedures=(procedure,))
-    seeds_ = range(driver.VERIFY_SEED_BASE, driver.VERIFY_SEED_BASE + seeds)
-    return SerialEvaluator().evaluate(program, domain, seeds_, episode_budget(origin)).mean_reward
+    return SerialEvaluator().evaluate(program, domain, driver.verify_seeds(seeds), episode_budget(origin)).mean_reward
 
 
 def _skip_eval(n: int) -> None:
